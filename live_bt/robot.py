@@ -1,0 +1,188 @@
+"""The robot plugin interface: one motion and sensing contract for the simulator, the A1 and the HSR.
+
+Like python-can's ``Bus``: the executive only talks to this interface; plugins register a factory
+under the ``live_bt.robots`` entry-point group and are built from the mission YAML (see plugins.py).
+Everything is non-blocking: ``navigate`` returns a handle that the behavior tree polls every tick.
+"""
+
+from __future__ import annotations
+
+import enum
+import math
+from abc import ABC, abstractmethod
+from dataclasses import dataclass, field, fields
+from typing import Any
+
+from .clock import Clock
+from .detection import Detection
+from .geometry import Pose2D
+from .scan import LaserScan
+
+
+class NavStatus(enum.Enum):
+    """Where a navigation goal stands."""
+
+    RUNNING = "running"
+    SUCCEEDED = "succeeded"
+    FAILED = "failed"
+    CANCELLED = "cancelled"
+
+    @property
+    def done(self) -> bool:
+        return self is not NavStatus.RUNNING
+
+
+class FailureReason(str, enum.Enum):
+    """The fixed set of reasons a navigation handle may fail with."""
+
+    BUMPED = "bumped"          # footprint touched an obstacle, e-stop (paper: HSR Navigation Failure)
+    FELL = "fell"              # legged base fell (paper: A1 Locomotion Failure)
+    UNREACHABLE = "unreachable"  # no path to the goal / navigator aborted
+    STUCK = "stuck"            # no progress for too long
+    TIMEOUT = "timeout"        # goal took longer than allowed
+    CANCELLED = "cancelled"    # cancelled by the caller
+    COMMS_LOST = "comms_lost"  # the robot stopped answering (no pose / heartbeat)
+
+
+class NavigationHandle(ABC):
+    """A running navigation goal. Poll ``status``; ``cancel()`` stops pursuing it."""
+
+    goal: Pose2D
+
+    @property
+    @abstractmethod
+    def status(self) -> NavStatus:
+        """RUNNING until it succeeds, fails (see ``reason``) or is cancelled."""
+
+    @property
+    @abstractmethod
+    def reason(self) -> FailureReason | None:
+        """Why it failed, or None while running or after success."""
+
+    @abstractmethod
+    def cancel(self) -> None:
+        """Stop pursuing the goal; status becomes CANCELLED unless already done."""
+
+
+@dataclass
+class LidarModel:
+    """A 2D lidar: field of view (rad), beams, ranges (m), noise std (m), dropout rate, scan rate (Hz)."""
+
+    fov: float = math.radians(270.0)
+    beams: int = 1081
+    range_min: float = 0.05
+    range_max: float = 20.0
+    noise_std: float = 0.01
+    dropout: float = 0.005
+    rate: float = 10.0
+    # half-width and reach of the lidar local costmap rectangle the search map marks as observed
+    costmap_half_width: float = 4.0
+    costmap_forward: float = 4.0
+
+
+@dataclass
+class CameraModel:
+    """An RGB camera with a detector: horizontal FoV (rad), detection max range (m), frame rate (Hz)."""
+
+    hfov: float = math.radians(58.0)
+    max_range: float = 4.0
+    rate: float = 5.0
+
+
+@dataclass
+class RobotModel:
+    """What the method needs to know about a robot: footprint, speed limits, sensors."""
+
+    kind: str = "hsr"                  # "hsr" (omnidirectional) or "a1" (legged); plugins may add kinds
+    footprint_radius: float = 0.25
+    max_linear_speed: float = 0.3
+    max_angular_speed: float = 1.0
+    lidar: LidarModel = field(default_factory=LidarModel)
+    camera: CameraModel = field(default_factory=CameraModel)
+
+    @classmethod
+    def from_dict(cls, data: dict[str, Any]) -> RobotModel:
+        """Build from a YAML mapping; unknown keys raise KeyError naming them (nothing silently ignored)."""
+        data = dict(data or {})
+        lidar = _dataclass_from(LidarModel, data.pop("lidar", {}) or {}, "lidar")
+        camera = _dataclass_from(CameraModel, data.pop("camera", {}) or {}, "camera")
+        base = _dataclass_from(cls, data, "model", extra={"lidar": lidar, "camera": camera})
+        return base
+
+
+def _dataclass_from(dc: type, data: dict[str, Any], where: str, extra: dict[str, Any] | None = None):
+    names = {f.name for f in fields(dc)}
+    unknown = sorted(set(data) - names)
+    if unknown:
+        raise KeyError(f"unknown {where} parameter(s) {unknown}; valid: {sorted(names)}")
+    kwargs = dict(data)
+    for k in ("fov", "hfov"):
+        # angles are written in degrees in YAML (fov_deg is friendlier, but one spelling keeps it simple)
+        if k in kwargs and kwargs[k] > 2 * math.pi + 1e-9:
+            kwargs[k] = math.radians(kwargs[k])
+    kwargs.update(extra or {})
+    return dc(**kwargs)
+
+
+@dataclass(frozen=True)
+class PoseEstimate:
+    """The robot's localization output: pose in ``frame_id`` at time ``stamp``."""
+
+    pose: Pose2D
+    stamp: float
+    frame_id: str = "map"
+
+
+class RobotPlugin(ABC):
+    """A robot as the executive sees it. Implementations must not block in any method."""
+
+    name: str
+    model: RobotModel
+    clock: Clock
+
+    @abstractmethod
+    def pose(self) -> PoseEstimate | None:
+        """Latest pose estimate (what localization believes), or None before the first one."""
+
+    @abstractmethod
+    def scan(self) -> LaserScan | None:
+        """Latest laser scan, or None before the first one."""
+
+    @abstractmethod
+    def detections(self) -> list[Detection]:
+        """Camera detections received since the previous call."""
+
+    @abstractmethod
+    def navigate(self, goal: Pose2D) -> NavigationHandle:
+        """Start driving to ``goal`` (replacing any current goal) and return its handle."""
+
+    @abstractmethod
+    def stop(self) -> None:
+        """Stop moving now and cancel the current goal."""
+
+    def healthy(self) -> bool:
+        """False once the robot has failed for good (fell, e-stopped, lost)."""
+        return True
+
+    def failure(self) -> FailureReason | None:
+        """The terminal failure, if ``healthy()`` is False."""
+        return None
+
+    def close(self) -> None:
+        """Release hardware or network resources."""
+
+
+@dataclass
+class PluginContext:
+    """What a plugin factory is given besides its own parameters.
+
+    ``world`` is the loaded World (map, clutter, targets; only the simulator may use the ground
+    truth), ``clock`` the mission clock, ``seed`` the run's seed, and ``shared`` a dict that plugins
+    of one kind use to share state (the simulator keeps its single world there).
+    """
+
+    clock: Clock
+    world: Any = None
+    seed: int = 0
+    shared: dict[str, Any] = field(default_factory=dict)
+    options: dict[str, Any] = field(default_factory=dict)

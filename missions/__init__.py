@@ -1,0 +1,1 @@
+"""Shipped missions, trees and worlds (found through importlib.resources)."""
