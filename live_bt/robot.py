@@ -32,7 +32,7 @@ class NavStatus(enum.Enum):
         return self is not NavStatus.RUNNING
 
 
-class FailureReason(str, enum.Enum):
+class FailureReason(enum.StrEnum):
     """The fixed set of reasons a navigation handle may fail with."""
 
     BUMPED = "bumped"          # footprint touched an obstacle, e-stop (paper: HSR Navigation Failure)
