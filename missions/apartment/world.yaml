@@ -1,0 +1,56 @@
+# The apartment world of the LIVE experiments (our own drawing, like the paper's 20 m x 30 m apartment
+# with an attached hall). Poses are x, y in metres (map frame) and yaw_deg in degrees (or yaw in radians).
+name: apartment
+map: apartment.vectormap.txt
+
+# a small suitcase: length x width in metres
+target_size: [0.55, 0.35]
+
+# candidate target locations; difficulty is real geometry (tests/test_apartment_difficulty.py):
+# easy = visible from open floor, medium = only from part of a room, hard = only from a few poses
+targets:
+  Living Room Rug:  {x: 4.6, y: 7.4, yaw_deg: 20, difficulty: easy}
+  Hall Open Floor:  {x: 26.5, y: 9.5, yaw_deg: 0, difficulty: easy}
+  Kitchen Island:   {x: 14.6, y: 1.35, yaw_deg: 0, difficulty: medium}
+  Beside Bed:       {x: 19.4, y: 18.8, yaw_deg: 90, difficulty: medium}
+  Bathroom Tub:     {x: 9.6, y: 19.4, yaw_deg: 0, difficulty: medium}
+  Behind Fridge:    {x: 19.7, y: 0.4, yaw_deg: 90, difficulty: hard}
+  Behind Couch:     {x: 0.3, y: 4.5, yaw_deg: 90, difficulty: hard}
+
+# unmapped clutter: static objects that are not in the vector map (the lidar sees them as STFs)
+clutter:
+  - {name: moving box 1, box: {x: 28.4, y: 18.6, yaw_deg: 0, length: 0.6, width: 0.45}}
+  - {name: moving box 2, box: {x: 3.2, y: 13.0, yaw_deg: 10, length: 0.5, width: 0.5}}
+  - {name: moved chair, box: {x: 7.8, y: 2.2, yaw_deg: 25, length: 0.5, width: 0.5}}
+  - {name: laundry basket, box: {x: 16.0, y: 14.6, yaw_deg: 0, length: 0.5, width: 0.4}}
+
+# people walking back and forth along their routes (waypoints in free space)
+people:
+  - name: resident
+    route: [[1.5, 11.0], [18.5, 11.0]]
+    speed: 0.5
+    radius: 0.25
+  - name: visitor
+    route: [[22.0, 3.0], [28.0, 3.0], [28.0, 12.5], [22.0, 12.5], [22.0, 3.0]]
+    speed: 0.7
+    radius: 0.25
+
+# robot start poses by role (the robot names of the mission)
+initial_conditions:
+  - name: IC1
+    a1:  {x: 22.0, y: 11.6, yaw_deg: 180}
+    hsr: {x: 22.0, y: 9.4, yaw_deg: 180}
+  - name: IC2
+    a1:  {x: 5.0, y: 11.0, yaw_deg: 0}
+    hsr: {x: 15.5, y: 4.5, yaw_deg: 90}
+  - name: IC3
+    a1:  {x: 7.0, y: 7.5, yaw_deg: -90}
+    hsr: {x: 25.5, y: 17.5, yaw_deg: -90}
+
+# the five target pairs tried from every initial condition: 3 easy, 4 medium, 3 hard placements
+target_sets:
+  - [Living Room Rug, Beside Bed]
+  - [Hall Open Floor, Behind Fridge]
+  - [Bathroom Tub, Behind Couch]
+  - [Hall Open Floor, Kitchen Island]
+  - [Beside Bed, Behind Fridge]
