@@ -28,14 +28,24 @@ class NavGrid:
 
     Unknown cells (-1) count as obstacles. ``free`` is (H, W) bool; ``clearance`` (H, W) the distance
     in metres from each cell centre to the nearest obstacle cell's edge (inf if there is none).
+
+    Optional soft inflation (like move_base's inflation cost): a free cell whose clearance exceeds
+    ``inflation`` by less than ``soft_margin`` costs up to ``1 + soft_weight`` times its length, falling
+    linearly to 1 at the margin, so paths keep off walls where there is room and centre in doorways.
+    Smoothing then only shortcuts through cells with at least half that margin. Both default to 0
+    (plain shortest paths on the hard inflated grid).
     """
 
-    def __init__(self, grid, inflation: float):
+    def __init__(self, grid, inflation: float, soft_margin: float = 0.0, soft_weight: float = 0.0):
         if inflation < 0:
             raise ValueError(f"inflation must be >= 0, got {inflation}")
+        if soft_margin < 0 or soft_weight < 0:
+            raise ValueError(f"soft_margin and soft_weight must be >= 0, got {soft_margin}, {soft_weight}")
         data = np.asarray(grid.data)
         if data.ndim != 2:
             raise ValueError(f"grid data must be 2-D, got shape {data.shape}")
+        if abs(float(getattr(grid.origin, "yaw", 0.0))) > 1e-9:
+            raise ValueError("NavGrid needs an axis-aligned grid (origin yaw 0)")
         self.grid = grid
         self.inflation = float(inflation)
         self.resolution = float(grid.resolution)
@@ -51,6 +61,17 @@ class NavGrid:
         self.clearance[blocked] = 0.0
         self.free = (~blocked) & (self.clearance >= self.inflation)
         self._free_u8 = np.ascontiguousarray(self.free, dtype=np.uint8)
+        self.soft_margin, self.soft_weight = float(soft_margin), float(soft_weight)
+        if self.soft_margin > 0 and self.soft_weight > 0:
+            excess = np.clip((self.clearance - self.inflation) / self.soft_margin, 0.0, 1.0)
+            self.cost = np.ascontiguousarray(1.0 + self.soft_weight * (1.0 - excess))
+            self._smooth_u8 = np.ascontiguousarray(
+                self.free & (self.clearance >= self.inflation + 0.5 * self.soft_margin), dtype=np.uint8)
+            self._cost_arg = self.cost
+        else:
+            self.cost = np.ones(data.shape)
+            self._smooth_u8 = self._free_u8
+            self._cost_arg = np.ones((1, 1))
         # connected components of free space (8-connected) answer "unreachable" without a search
         self._labels, self.n_components = ndimage.label(self.free, structure=np.ones((3, 3), dtype=int))
         if self.free.any():
@@ -112,11 +133,11 @@ class NavGrid:
         s, g = self.nearest_free_cell(start_xy), self.nearest_free_cell(goal_xy)
         if s is None or g is None or self._labels[s] != self._labels[g]:
             return None
-        cells = _astar(self._free_u8, s[0], s[1], g[0], g[1])
+        cells = _astar(self._free_u8, self._cost_arg, s[0], s[1], g[0], g[1])
         if cells.shape[0] == 0:
             return None
         if smooth and cells.shape[0] > 2:
-            cells = cells[_string_pull(self._free_u8, cells)]
+            cells = cells[_string_pull(self._smooth_u8, cells)]
         pts = self.cell_to_world(cells[:, 0], cells[:, 1])
         start = np.asarray(start_xy, dtype=float).reshape(2)
         goal = np.asarray(goal_xy, dtype=float).reshape(2)
@@ -132,11 +153,13 @@ class NavGrid:
         return pts
 
     def distance_field(self, xy) -> np.ndarray:
-        """(H, W) geodesic distance in metres from the point (snapped to free space); inf where unreachable."""
+        """(H, W) geodesic distance in metres from the point (snapped to free space); inf where unreachable.
+
+        Plain path length: the soft inflation cost does not enter it."""
         s = self.nearest_free_cell(xy)
         if s is None:
             return np.full((self.height, self.width), np.inf)
-        return _dijkstra(self._free_u8, s[0], s[1]) * self.resolution
+        return _dijkstra(self._free_u8, np.ones((1, 1)), s[0], s[1]) * self.resolution
 
     def path_length(self, path: np.ndarray) -> float:
         """Length in metres of a polyline (K, 2)."""
@@ -209,9 +232,12 @@ def _move_ok(free, r, c, k, H, W):
 
 
 @nb.njit(cache=True)
-def _search(free, sr, sc, gr, gc, use_goal):
+def _search(free, cost, sr, sc, gr, gc, use_goal):
     """8-connected best-first search from (sr, sc): A* to (gr, gc) with the octile heuristic when
-    ``use_goal``, else Dijkstra over every reachable cell. Returns (g cost in cells, parent, reached goal)."""
+    ``use_goal``, else Dijkstra over every reachable cell. A move costs its length times the mean
+    ``cost`` of its two cells (a one-element ``cost`` means 1 everywhere); every cost is >= 1, so the
+    heuristic stays admissible. Returns (g cost in cells, parent, reached goal)."""
+    uniform = cost.size == 1
     H, W = free.shape
     n_cells = H * W
     g = np.full(n_cells, np.inf)
@@ -241,7 +267,10 @@ def _search(free, sr, sc, gr, gc, use_goal):
             v = (r + _DR[k]) * W + (c + _DC[k])
             if closed[v]:
                 continue
-            nd = g[u] + _COST[k]
+            if uniform:
+                nd = g[u] + _COST[k]
+            else:
+                nd = g[u] + _COST[k] * 0.5 * (cost[r, c] + cost[r + _DR[k], c + _DC[k]])
             if nd < g[v]:
                 g[v] = nd
                 parent[v] = u
@@ -261,10 +290,10 @@ def _search(free, sr, sc, gr, gc, use_goal):
 
 
 @nb.njit(cache=True)
-def _astar(free, sr, sc, gr, gc):
-    """Cells (K, 2) of a shortest 8-connected path from start to goal, empty if there is none."""
+def _astar(free, cost, sr, sc, gr, gc):
+    """Cells (K, 2) of a cheapest 8-connected path from start to goal, empty if there is none."""
     W = free.shape[1]
-    _, parent, found = _search(free, sr, sc, gr, gc, True)
+    _, parent, found = _search(free, cost, sr, sc, gr, gc, True)
     if not found:
         return np.empty((0, 2), dtype=np.int64)
     s, goal = sr * W + sc, gr * W + gc
@@ -283,9 +312,9 @@ def _astar(free, sr, sc, gr, gc):
 
 
 @nb.njit(cache=True)
-def _dijkstra(free, sr, sc):
-    """(H, W) 8-connected path distance in cells from (sr, sc); inf where unreachable."""
-    g, _, _ = _search(free, sr, sc, 0, 0, False)
+def _dijkstra(free, cost, sr, sc):
+    """(H, W) 8-connected path cost in cells from (sr, sc); inf where unreachable."""
+    g, _, _ = _search(free, cost, sr, sc, 0, 0, False)
     return g.reshape(free.shape)
 
 

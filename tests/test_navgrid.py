@@ -135,3 +135,35 @@ def test_start_and_goal_in_same_cell_and_offset_origin():
     r, c = ng.world_to_cell((-2.0 + 0.05 * 3.5, 3.0 + 0.05 * 7.5))
     assert (r[0], c[0]) == (7, 3)
     assert np.allclose(ng.cell_to_world([7], [3]), [[-2.0 + 0.175, 3.0 + 0.375]])
+
+
+def test_soft_inflation_centres_path_in_a_doorway_and_keeps_off_walls():
+    d = room(60, 80)
+    d[30, 1:40] = 100
+    d[30, 49:79] = 100           # a 0.8 m doorway: cells 40..48 (x 4.0-4.9)
+    hard = NavGrid(make_grid(d), inflation=0.25)
+    soft = NavGrid(make_grid(d), inflation=0.25, soft_margin=0.5, soft_weight=3.0)
+    assert (soft.free == hard.free).all()
+    start, goal = (1.0, 1.0), (7.0, 5.5)
+    p_hard, p_soft = hard.plan(start, goal), soft.plan(start, goal)
+    assert p_hard is not None and p_soft is not None
+    # clearance along the path (sampled densely): the hard path grazes the jamb, the soft one keeps off it
+    def min_clear(p):
+        pts = np.vstack([a + np.linspace(0, 1, 50)[:, None] * (b - a) for a, b in zip(p[:-1], p[1:])])
+        r, c = hard.world_to_cell(pts)
+        return hard.clearance[r, c].min(), pts
+    m_hard, _ = min_clear(p_hard)
+    m_soft, pts = min_clear(p_soft)
+    assert m_hard < 0.3 and m_soft > m_hard + 0.05
+    assert soft.is_free(pts).all()
+    # where it crosses the wall row (y = 3.0-3.1), it is near the doorway's centre x = 4.45
+    at_door = pts[np.abs(pts[:, 1] - 3.05) < 0.06]
+    assert len(at_door) and np.abs(at_door[:, 0] - 4.45).max() < 0.1
+    assert polyline_length(p_soft) >= polyline_length(p_hard) - 1e-9
+
+
+def test_rotated_grid_origin_is_refused():
+    g = make_grid(room())
+    g.origin = Pose2D(0.0, 0.0, 0.3)
+    with pytest.raises(ValueError, match="axis-aligned"):
+        NavGrid(g, 0.2)
