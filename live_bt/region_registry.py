@@ -1,0 +1,204 @@
+"""The team's inspection-region registry, kept by the search server.
+
+Each robot's LIVE tracker (live_bt.inspection_regions) reports its own regions; the registry merges
+them into team regions (one per place, however many robots saw it), hands each open region to at
+most one robot at a time (a claimed region is not offered to another), and removes regions that a
+camera has already seen (the paper's last filtering step, sec. II-B).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Iterable
+from dataclasses import dataclass, field
+
+import numpy as np
+
+OPEN = "open"
+CLAIMED = "claimed"
+INSPECTED = "inspected"
+EXPIRED = "expired"
+NO_VIEWPOINT = "no_viewpoint"
+STATES = (OPEN, CLAIMED, INSPECTED, EXPIRED, NO_VIEWPOINT)
+
+
+@dataclass
+class TeamRegion:
+    """A place worth a look, merged over robots: same fields as InspectionRegion plus the claim."""
+
+    id: str
+    x: float
+    y: float
+    support: int
+    first_seen: float
+    last_seen: float
+    state: str = OPEN
+    claimed_by: str | None = None
+    claimed_at: float | None = None
+    sources: set[tuple[str, str]] = field(default_factory=set)  # (robot, tracker region id)
+    attempts: int = 0  # claims released without an inspection
+
+    @property
+    def available(self) -> bool:
+        """Open and unclaimed: may be offered."""
+        return self.state == OPEN and self.claimed_by is None
+
+
+@dataclass
+class RegistryParams:
+    """merge_radius: tracker regions closer than this are one team region (m); max_attempts: claims released
+    uninspected before a region is given up (marked no_viewpoint)."""
+
+    merge_radius: float = 0.6
+    max_attempts: int = 2
+
+    @classmethod
+    def from_dict(cls, data: dict | None) -> RegistryParams:
+        data = dict(data or {})
+        names = set(cls.__dataclass_fields__)
+        unknown = sorted(set(data) - names)
+        if unknown:
+            raise KeyError(f"unknown region registry parameter(s) {unknown}; valid: {sorted(names)}")
+        return cls(**data)
+
+
+class RegionRegistry:
+    """Team regions merged from every robot's tracker, with claims."""
+
+    def __init__(self, params: RegistryParams | None = None):
+        self.params = params or RegistryParams()
+        self._regions: dict[str, TeamRegion] = {}
+        self._by_source: dict[tuple[str, str], str] = {}
+        self._source_state: dict[tuple[str, str], str] = {}
+        self._next = 1
+
+    # -- queries -------------------------------------------------------------------------------
+    def __len__(self) -> int:
+        return len(self._regions)
+
+    def __iter__(self):
+        return iter(self._regions.values())
+
+    def get(self, region_id: str) -> TeamRegion:
+        try:
+            return self._regions[region_id]
+        except KeyError:
+            raise KeyError(f"no inspection region '{region_id}' in the team registry") from None
+
+    def all(self) -> list[TeamRegion]:
+        return list(self._regions.values())
+
+    def available(self) -> list[TeamRegion]:
+        """Open, unclaimed regions (what may be offered)."""
+        return [r for r in self._regions.values() if r.available]
+
+    def claimed_by(self, robot: str) -> list[TeamRegion]:
+        return [r for r in self._regions.values() if r.claimed_by == robot]
+
+    # -- updates from robots ------------------------------------------------------------------
+    def merge(self, robot: str, regions: Iterable, now: float) -> None:
+        """Fold one robot's tracker regions (InspectionRegion-like: id, x, y, support, first_seen,
+        last_seen, state) into the team registry."""
+        for reg in regions:
+            key = (robot, str(reg.id))
+            state = str(getattr(reg, "state", OPEN) or OPEN)
+            support = int(getattr(reg, "support", 1) or 1)
+            first = float(getattr(reg, "first_seen", now))
+            last = float(getattr(reg, "last_seen", now))
+            team_id = self._by_source.get(key)
+            if team_id is None:
+                if state in (EXPIRED, INSPECTED):
+                    continue  # nothing new to offer
+                team_id = self._nearest_live(reg.x, reg.y)
+                if team_id is None:
+                    team_id = f"R{self._next}"
+                    self._next += 1
+                    self._regions[team_id] = TeamRegion(team_id, float(reg.x), float(reg.y), support, first, last)
+                self._by_source[key] = team_id
+                self._regions[team_id].sources.add(key)
+            team = self._regions[team_id]
+            if support >= team.support:
+                team.x, team.y = float(reg.x), float(reg.y)
+            team.support = max(team.support, support)
+            team.first_seen = min(team.first_seen, first)
+            team.last_seen = max(team.last_seen, last)
+            if state == INSPECTED and team.state in (OPEN, CLAIMED):
+                team.state = INSPECTED
+            elif state == EXPIRED and team.state == OPEN and team.claimed_by is None:
+                team.sources.discard(key)
+                if not any(self._source_alive(s) for s in team.sources):
+                    team.state = EXPIRED
+            self._source_state[key] = state
+
+    def _source_alive(self, key: tuple[str, str]) -> bool:
+        return self._source_state.get(key, OPEN) not in (EXPIRED, INSPECTED)
+
+    def _nearest_live(self, x: float, y: float) -> str | None:
+        best, best_d = None, self.params.merge_radius
+        for r in self._regions.values():
+            if r.state in (EXPIRED, INSPECTED, NO_VIEWPOINT):
+                continue
+            d = math.hypot(r.x - x, r.y - y)
+            if d <= best_d:
+                best, best_d = r.id, d
+        return best
+
+    def prune_seen(self, camera_seen: Callable[[np.ndarray], np.ndarray]) -> list[str]:
+        """Mark open regions whose position a camera has seen as inspected; returns their ids.
+
+        ``camera_seen(xy (N, 2)) -> bool (N,)``, e.g. a lookup in the search map's camera layer.
+        Claimed regions are marked too (the claimant's visit succeeded), and their claim is dropped.
+        """
+        live = [r for r in self._regions.values() if r.state in (OPEN, CLAIMED, NO_VIEWPOINT)]
+        if not live:
+            return []
+        seen = np.asarray(camera_seen(np.array([[r.x, r.y] for r in live], dtype=float)), dtype=bool)
+        out = []
+        for r, s in zip(live, seen):
+            if s:
+                r.state, r.claimed_by = INSPECTED, None
+                out.append(r.id)
+        return out
+
+    # -- claims ---------------------------------------------------------------------------------
+    def claim(self, region_id: str, robot: str, now: float) -> TeamRegion:
+        """Give an available region to ``robot``; a region claimed by another robot is refused."""
+        r = self.get(region_id)
+        if not r.available and r.claimed_by != robot:
+            raise ValueError(f"region {region_id} is not available (state {r.state}, claimed by {r.claimed_by})")
+        r.state, r.claimed_by, r.claimed_at = CLAIMED, robot, now
+        return r
+
+    def release(self, region_id: str, robot: str, inspected: bool) -> TeamRegion:
+        """Return a claim: inspected -> done; otherwise open again (given up after max_attempts)."""
+        r = self.get(region_id)
+        if r.claimed_by not in (robot, None):
+            raise ValueError(f"region {region_id} is claimed by {r.claimed_by}, not {robot}")
+        r.claimed_by = None
+        if inspected:
+            r.state = INSPECTED
+        elif r.state == CLAIMED:
+            r.attempts += 1
+            r.state = NO_VIEWPOINT if r.attempts >= self.params.max_attempts else OPEN
+        return r
+
+    def release_all(self, robot: str) -> list[str]:
+        """Drop every claim of ``robot`` (it failed): its regions are open for the others."""
+        out = []
+        for r in self.claimed_by(robot):
+            r.claimed_by = None
+            if r.state == CLAIMED:
+                r.state = OPEN
+            out.append(r.id)
+        return out
+
+    def mark_no_viewpoint(self, region_id: str) -> None:
+        """No pose can see this region: never offer it."""
+        r = self.get(region_id)
+        r.state, r.claimed_by = NO_VIEWPOINT, None
+
+    def counts(self) -> dict[str, int]:
+        out = dict.fromkeys(STATES, 0)
+        for r in self._regions.values():
+            out[r.state] += 1
+        return out

@@ -1,0 +1,512 @@
+"""The central search server (paper sec. III): team search map, global plans, region registry, detections.
+
+Every robot sends its pose and sensor FoVs each localization step; the server updates the one
+Bayesian search map of the team (sec. II-A), merges the robots' inspection regions into a registry
+(a region claimed by one robot is not offered to another), counts each target once however many
+robots see it, and ends the mission when all targets are found. It also watches the robots: a robot
+whose navigation failed or whose heartbeat stopped is marked failed, its claims are released and,
+with ``reallocate_on_failure``, the survivors are replanned over the work not yet observed.
+
+It is transport-agnostic: robots talk to it through a ``Transport`` (``InProcessTransport`` here; the
+ROS 2 layer adds a networked one with the same methods).
+"""
+
+from __future__ import annotations
+
+import math
+from abc import ABC, abstractmethod
+from dataclasses import dataclass, field, replace
+from typing import Any
+
+import numpy as np
+
+from .clock import Clock
+from .detection import Detection
+from .errors import InputError
+from .fov import FoV
+from .geometry import Pose2D
+from .region_registry import RegionRegistry, RegistryParams, TeamRegion
+from .robot import FailureReason, PoseEstimate
+
+SETTINGS = ("lidar_cpp", "visual_cpp")
+
+
+@dataclass
+class ServerConfig:
+    """What the server needs from the mission: planner setting, LIVE on/off, failure handling, map params.
+
+    ``search_map`` is passed to SearchMap (its params mapping), ``regions`` to the registry
+    (RegistryParams), ``viewpoint`` to the priority-waypoint search (standoff etc.).
+    """
+
+    setting: str = "lidar_cpp"
+    live: bool = False
+    reallocate_on_failure: bool = False
+    heartbeat_timeout: float = 5.0
+    grid_resolution: float = 0.1
+    search_map: dict[str, Any] = field(default_factory=dict)
+    regions: dict[str, Any] = field(default_factory=dict)
+    viewpoint: dict[str, Any] = field(default_factory=dict)
+    inflation: float | None = None     # navigation-grid inflation; default: the largest footprint radius
+    match_radius: float = 1.5          # a detection naming a class is matched to the nearest target within this
+    plan_seed: int = 0
+
+    def __post_init__(self) -> None:
+        if self.setting not in SETTINGS:
+            from difflib import get_close_matches
+
+            close = get_close_matches(str(self.setting), SETTINGS, n=1)
+            hint = f"; did you mean '{close[0]}'?" if close else ""
+            raise InputError(f"unknown planner setting '{self.setting}', expected one of {list(SETTINGS)}{hint}",
+                             key="setting")
+        if self.heartbeat_timeout <= 0:
+            raise InputError("heartbeat_timeout must be > 0", key="heartbeat_timeout")
+        if self.grid_resolution <= 0:
+            raise InputError("grid_resolution must be > 0", key="grid_resolution")
+
+    @classmethod
+    def from_dict(cls, data: dict[str, Any]) -> ServerConfig:
+        """Build from a mapping; unknown keys raise InputError naming them."""
+        names = set(cls.__dataclass_fields__)
+        unknown = sorted(set(data) - names)
+        if unknown:
+            raise InputError(f"unknown server parameter(s) {unknown}; valid: {sorted(names)}", key=unknown[0])
+        return cls(**data)
+
+
+@dataclass(frozen=True)
+class PriorityWaypoint:
+    """A pose from which the camera can see team region ``region_id``."""
+
+    region_id: str
+    pose: Pose2D
+
+
+@dataclass
+class RobotRecord:
+    """What the server knows about one robot."""
+
+    name: str
+    spec: Any
+    last_heard: float
+    pose: Pose2D
+    failed: bool = False
+    reason: FailureReason | None = None
+    failed_at: float | None = None
+
+
+class SearchServer:
+    """Central server of the team; see the module docstring. Robot names come from ``team`` specs."""
+
+    def __init__(self, world, team: list, config: ServerConfig, clock: Clock, targets: list[str] | None = None):
+        if not team:
+            raise InputError("the team is empty", key="team")
+        names = [s.name for s in team]
+        if len(set(names)) != len(names):
+            raise InputError(f"robot named twice in the team: {names}", key="team")
+        self.world = world
+        self.config = config
+        self.clock = clock
+        self.team = list(team)
+        self.grid = _static_grid(world, config.grid_resolution)
+        self.segments = np.asarray(world.map.segments, dtype=float).reshape(-1, 4)
+        self.search_map = _make_search_map(self.grid, config.search_map, self.segments)
+        inflation = config.inflation if config.inflation is not None else max(s.footprint_radius for s in team)
+        self.navgrid = _make_navgrid(self.grid, inflation)
+        self.registry = RegionRegistry(RegistryParams.from_dict(config.regions))
+        self._viewpoint = dict(config.viewpoint)
+        if targets is None:
+            targets = list(getattr(world, "targets", {}) or {})
+        unknown = [t for t in targets if t not in (getattr(world, "targets", {}) or {})]
+        if unknown:
+            raise InputError(f"unknown target location(s) {unknown}", key="targets")
+        self.targets = list(targets)
+        now = clock.now()
+        self.robots = {s.name: RobotRecord(s.name, s, now, s.start) for s in team}
+        self._plans: dict[str, Any] = {}
+        self._versions: dict[str, int] = dict.fromkeys(names, 0)
+        self._found: dict[str, Detection] = {}
+        self.unmatched: list[Detection] = []
+        self.failures: list[tuple[str, FailureReason, float]] = []
+        self.replans: list[tuple[float, list[str]]] = []
+        self._dist_cache: dict[str, tuple[tuple[int, int], np.ndarray]] = {}
+
+    # -- plans ------------------------------------------------------------------------------------
+    def initial_plans(self) -> dict[str, Any]:
+        """Team plans from the multi-robot coverage planner, computed once at the start."""
+        if not self._plans:
+            team_plan = _plan_coverage(self.grid, self.team, self.config.setting, None, self.config.plan_seed)
+            for name in self.robots:
+                self._plans[name] = team_plan.plans[name]
+                self._versions[name] += 1
+        return dict(self._plans)
+
+    def plan_for(self, robot: str) -> Any:
+        self._check_robot(robot)
+        if not self._plans:
+            self.initial_plans()
+        return self._plans[robot]
+
+    def plan_version(self, robot: str) -> int:
+        """Bumps whenever ``robot``'s plan changes, so the executive can restart coverage."""
+        self._check_robot(robot)
+        return self._versions[robot]
+
+    def observed_mask(self) -> np.ndarray:
+        """Cells already covered by the footprint the setting plans for (lidar, or camera for visual CPP)."""
+        layer = self.search_map.camera_seen if self.config.setting == "visual_cpp" else self.search_map.lidar_seen
+        return np.asarray(layer, dtype=bool)
+
+    def request_replan(self, robots: list[str] | None = None) -> dict[str, Any]:
+        """Replan ``robots`` (default: every healthy robot) from their current poses over what is unobserved."""
+        if robots is None:
+            robots = [n for n, r in self.robots.items() if not r.failed]
+        for n in robots:
+            self._check_robot(n)
+        robots = [n for n in robots if not self.robots[n].failed]
+        if not robots:
+            return {}
+        if not self._plans:
+            self.initial_plans()
+        specs = [replace(self.robots[n].spec, start=self.robots[n].pose) for n in robots]
+        team_plan = _plan_coverage(self.grid, specs, self.config.setting, self.observed_mask(),
+                                   self.config.plan_seed + len(self.replans) + 1)
+        out = {}
+        for n in robots:
+            self._plans[n] = team_plan.plans[n]
+            self._versions[n] += 1
+            out[n] = team_plan.plans[n]
+        self.replans.append((self.clock.now(), list(robots)))
+        return out
+
+    # -- observations ------------------------------------------------------------------------------
+    def observe(self, robot: str, estimate: PoseEstimate | None, fovs: list[FoV], regions: list | None = None,
+                detections: list[Detection] | None = None) -> None:
+        """One localization step of ``robot``: search map, region registry, detections; counts as heartbeat."""
+        rec = self._check_robot(robot)
+        now = self.clock.now()
+        rec.last_heard = now
+        if estimate is not None:
+            rec.pose = estimate.pose if isinstance(estimate, PoseEstimate) else estimate
+        camera = False
+        for fov in fovs or ():
+            self.search_map.update(fov)
+            camera |= fov.kind == "camera"
+        if regions and self.config.live:
+            self.registry.merge(robot, regions, now)
+        if camera or regions:
+            self.registry.prune_seen(self.camera_seen)
+        for det in detections or ():
+            self._record_detection(det)
+
+    def camera_seen(self, xy: np.ndarray) -> np.ndarray:
+        """Whether each (N, 2) point lies in a cell some camera has seen."""
+        xy = np.asarray(xy, dtype=float).reshape(-1, 2)
+        if hasattr(self.search_map, "camera_seen_at"):
+            return np.asarray(self.search_map.camera_seen_at(xy), dtype=bool)
+        rows, cols = self.grid.world_to_cell(xy)
+        rows, cols = np.asarray(rows), np.asarray(cols)
+        h, w = self.grid.data.shape
+        ok = (rows >= 0) & (rows < h) & (cols >= 0) & (cols < w)
+        out = np.zeros(len(xy), dtype=bool)
+        cam = np.asarray(self.search_map.camera_seen, dtype=bool)
+        out[ok] = cam[rows[ok], cols[ok]]
+        return out
+
+    def _record_detection(self, det: Detection) -> None:
+        target = self.match_detection(det)
+        if target is None:
+            self.unmatched.append(det)
+            return
+        if target not in self._found:
+            self._found[target] = det if det.target == target else replace(det, target=target)
+
+    def match_detection(self, det: Detection) -> str | None:
+        """The true target a detection refers to: the id it names, else the nearest target within match_radius."""
+        if det.target in self.targets:
+            return det.target
+        best, best_d = None, self.config.match_radius
+        for name in self.targets:
+            loc = self.world.targets[name]
+            d = math.hypot(loc.x - det.x, loc.y - det.y)
+            if d <= best_d:
+                best, best_d = name, d
+        return best
+
+    def found_targets(self) -> dict[str, Detection]:
+        """First detection of each target found so far."""
+        return dict(self._found)
+
+    @property
+    def targets_total(self) -> int:
+        return len(self.targets)
+
+    def done(self) -> bool:
+        """All targets found: the mission is over."""
+        return len(self._found) >= self.targets_total
+
+    def entropy(self) -> float:
+        return float(self.search_map.entropy())
+
+    def regions(self) -> list[TeamRegion]:
+        """Every team region (any state); ``registry`` holds the claims."""
+        return self.registry.all()
+
+    # -- inspection regions ------------------------------------------------------------------------
+    def offer_region(self, robot: str, pose: Pose2D) -> PriorityWaypoint | None:
+        """Nearest open unclaimed region by path distance, with a pose to view it from; claims it for ``robot``."""
+        rec = self._check_robot(robot)
+        if not self.config.live or rec.failed:
+            return None
+        candidates = self.registry.available()
+        if not candidates:
+            return None
+        dist = self._path_distances(robot, pose, candidates)
+        for d, region in sorted(zip(dist, candidates), key=lambda p: p[0]):
+            if not np.isfinite(d):
+                break
+            view = self._viewpoint_for(region, rec.spec, pose)
+            if view is None:
+                self.registry.mark_no_viewpoint(region.id)
+                continue
+            self.registry.claim(region.id, robot, self.clock.now())
+            return PriorityWaypoint(region.id, view)
+        return None
+
+    def release_region(self, robot: str, region_id: str, inspected: bool) -> None:
+        self._check_robot(robot)
+        self.registry.release(region_id, robot, inspected)
+
+    def _path_distances(self, robot: str, pose: Pose2D, regions: list[TeamRegion]) -> np.ndarray:
+        xy = np.array([[r.x, r.y] for r in regions])
+        if self.navgrid is None:
+            return np.hypot(xy[:, 0] - pose.x, xy[:, 1] - pose.y)
+        rows, cols = self.grid.world_to_cell(np.array([[pose.x, pose.y]]))
+        key = (int(np.asarray(rows).ravel()[0]), int(np.asarray(cols).ravel()[0]))
+        cached = self._dist_cache.get(robot)
+        if cached is None or cached[0] != key:
+            cached = (key, self.navgrid.distance_field((pose.x, pose.y)))
+            self._dist_cache[robot] = cached
+        field_ = cached[1]
+        rr, cc = self.grid.world_to_cell(xy)
+        rr, cc = np.asarray(rr), np.asarray(cc)
+        h, w = field_.shape
+        out = np.full(len(xy), np.inf)
+        for i, (r, c) in enumerate(zip(rr, cc)):
+            # a region sits on an obstacle: take the best free cell around it
+            r0, r1, c0, c1 = max(r - 4, 0), min(r + 5, h), max(c - 4, 0), min(c + 5, w)
+            if r0 < r1 and c0 < c1:
+                out[i] = float(np.min(field_[r0:r1, c0:c1]))
+        return out
+
+    def _viewpoint_for(self, region: TeamRegion, spec, pose: Pose2D) -> Pose2D | None:
+        try:
+            from .region_selection import priority_waypoint
+        except ImportError:
+            priority_waypoint = None
+        if priority_waypoint is not None and self.navgrid is not None:
+            return priority_waypoint(region, self.navgrid, spec.camera, self.segments, robot_xy=(pose.x, pose.y),
+                                     **self._viewpoint)
+        return _fallback_viewpoint(region, spec, pose, self.navgrid)
+
+    # -- robot health -------------------------------------------------------------------------------
+    def report_failure(self, robot: str, reason: FailureReason) -> None:
+        """``robot`` is out for good: release its claims; with reallocation, replan the survivors."""
+        rec = self._check_robot(robot)
+        if rec.failed:
+            return
+        rec.failed, rec.reason, rec.failed_at = True, FailureReason(reason), self.clock.now()
+        self.failures.append((robot, rec.reason, rec.failed_at))
+        self.registry.release_all(robot)
+        if self.config.reallocate_on_failure:
+            self.request_replan(None)
+
+    def check_heartbeats(self, now: float | None = None) -> list[str]:
+        """Mark robots silent for longer than heartbeat_timeout as failed (COMMS_LOST); returns them."""
+        now = self.clock.now() if now is None else now
+        lost = [n for n, r in self.robots.items()
+                if not r.failed and now - r.last_heard > self.config.heartbeat_timeout]
+        for n in lost:
+            self.report_failure(n, FailureReason.COMMS_LOST)
+        return lost
+
+    def healthy_robots(self) -> list[str]:
+        return [n for n, r in self.robots.items() if not r.failed]
+
+    def _check_robot(self, robot: str) -> RobotRecord:
+        try:
+            return self.robots[robot]
+        except KeyError:
+            raise KeyError(f"unknown robot '{robot}'; team: {sorted(self.robots)}") from None
+
+
+# -- transport -------------------------------------------------------------------------------------
+class Transport(ABC):
+    """How a robot talks to the server; the in-process one calls it directly, ROS 2 sends messages."""
+
+    @abstractmethod
+    def observe(self, robot: str, estimate: PoseEstimate | None, fovs: list[FoV], regions: list,
+                detections: list[Detection]) -> None: ...
+
+    @abstractmethod
+    def plan(self, robot: str) -> tuple[int, Any]:
+        """(plan version, plan) for ``robot``."""
+
+    @abstractmethod
+    def offer_region(self, robot: str, pose: Pose2D) -> PriorityWaypoint | None: ...
+
+    @abstractmethod
+    def release_region(self, robot: str, region_id: str, inspected: bool) -> None: ...
+
+    @abstractmethod
+    def report_failure(self, robot: str, reason: FailureReason) -> None: ...
+
+    @abstractmethod
+    def request_replan(self, robots: list[str] | None = None) -> None: ...
+
+    @abstractmethod
+    def done(self) -> bool: ...
+
+
+class InProcessTransport(Transport):
+    """Direct calls into a SearchServer in the same process (simulation)."""
+
+    def __init__(self, server: SearchServer):
+        self.server = server
+
+    def observe(self, robot, estimate, fovs, regions, detections) -> None:
+        self.server.observe(robot, estimate, fovs, regions, detections)
+
+    def plan(self, robot):
+        return self.server.plan_version(robot), self.server.plan_for(robot)
+
+    def offer_region(self, robot, pose):
+        return self.server.offer_region(robot, pose)
+
+    def release_region(self, robot, region_id, inspected) -> None:
+        self.server.release_region(robot, region_id, inspected)
+
+    def report_failure(self, robot, reason) -> None:
+        self.server.report_failure(robot, reason)
+
+    def request_replan(self, robots=None) -> None:
+        self.server.request_replan(robots)
+
+    def done(self) -> bool:
+        return self.server.done()
+
+
+# -- collaborators (with small private fallbacks while their modules land) ----------------------------
+def _static_grid(world, resolution: float):
+    if hasattr(world, "static_grid"):
+        return world.static_grid(resolution)
+    from .maps.convert import rasterize
+
+    return rasterize(world.map, resolution)
+
+
+def _make_search_map(grid, params: dict, segments: np.ndarray):
+    try:
+        from .search_map import SearchMap, SearchMapParams
+    except ImportError:
+        return _FallbackSearchMap(grid)
+    return SearchMap(grid, SearchMapParams.from_dict(params, "search_map"), los_segments=segments)
+
+
+def _make_navgrid(grid, inflation: float):
+    try:
+        from .navgrid import NavGrid
+    except ImportError:
+        return None
+    return NavGrid(grid, inflation)
+
+
+def _plan_coverage(grid, team, setting, observed, seed):
+    try:
+        from .coverage import plan_coverage
+    except ImportError:
+        return _fallback_plan(grid, team, observed)
+    return plan_coverage(grid, team, setting, observed=observed, seed=seed)
+
+
+class _FallbackSearchMap:
+    """PROVISIONAL stand-in for live_bt.search_map.SearchMap (no line-of-sight clipping)."""
+
+    def __init__(self, grid):
+        self.grid = grid
+        occ = np.asarray(grid.data) == 100
+        self.prob = np.where(occ, 1.0, 0.5)
+        self.lidar_seen = np.zeros(occ.shape, dtype=bool)
+        self.camera_seen = np.zeros(occ.shape, dtype=bool)
+        self._occ = occ
+
+    def update(self, fov: FoV) -> None:
+        centres = np.asarray(self.grid.cell_centers()).reshape(-1, 2)
+        inside = fov.contains(centres).reshape(self.prob.shape) & ~self._occ
+        (self.camera_seen if fov.kind == "camera" else self.lidar_seen)[inside] = True
+        self.prob[inside] = 0.0
+
+    def entropy(self) -> float:
+        p = np.clip(self.prob, 1e-12, 1 - 1e-12)
+        h = -(p * np.log(p) + (1 - p) * np.log(1 - p))
+        h[(self.prob == 0) | (self.prob == 1)] = 0.0
+        return float(h.sum())
+
+    def to_occupancy_data(self) -> np.ndarray:
+        return np.round(self.prob * 100).astype(np.int8)
+
+
+@dataclass
+class _FallbackRobotPlan:
+    waypoints: list
+    path: np.ndarray
+    length: float
+
+
+@dataclass
+class _FallbackTeamPlan:
+    plans: dict
+
+
+def _fallback_plan(grid, team, observed):
+    """PROVISIONAL stand-in for live_bt.coverage.plan_coverage: free cells on a 2 m lattice, nearest robot,
+    nearest-neighbour order, straight segments."""
+    free = np.asarray(grid.data) == 0
+    if observed is not None:
+        free &= ~np.asarray(observed, dtype=bool)
+    step = max(1, int(round(2.0 / grid.resolution)))
+    rows, cols = np.nonzero(free[::step, ::step])
+    centres = np.asarray(grid.cell_centers())
+    if centres.ndim == 3:
+        pts = centres[rows * step, cols * step]
+    else:
+        pts = centres.reshape(free.shape + (2,))[rows * step, cols * step]
+    starts = np.array([[s.start.x, s.start.y] for s in team])
+    owner = np.argmin(np.hypot(pts[:, None, 0] - starts[None, :, 0], pts[:, None, 1] - starts[None, :, 1]), axis=1)
+    plans = {}
+    for i, spec in enumerate(team):
+        mine = list(pts[owner == i])
+        cur = starts[i]
+        order = [cur]
+        while mine:
+            j = int(np.argmin([math.hypot(p[0] - cur[0], p[1] - cur[1]) for p in mine]))
+            cur = mine.pop(j)
+            order.append(cur)
+        path = np.array(order, dtype=float)
+        length = float(np.sum(np.hypot(*np.diff(path, axis=0).T))) if len(path) > 1 else 0.0
+        wps = [Pose2D(float(p[0]), float(p[1]), 0.0) for p in path[1:]]
+        plans[spec.name] = _FallbackRobotPlan(wps, path, length)
+    return _FallbackTeamPlan(plans)
+
+
+def _fallback_viewpoint(region: TeamRegion, spec, pose: Pose2D, navgrid) -> Pose2D | None:
+    """A pose at a standoff from the region toward the robot, facing it (no line-of-sight search)."""
+    standoff = min(1.5, 0.6 * float(getattr(spec.camera, "max_range", 4.0)))
+    dx, dy = pose.x - region.x, pose.y - region.y
+    n = math.hypot(dx, dy) or 1.0
+    for k in range(12):
+        ang = math.atan2(dy / n, dx / n) + (k // 2 + 1) * (0.5 if k % 2 else -0.5) * (k > 0)
+        x, y = region.x + standoff * math.cos(ang), region.y + standoff * math.sin(ang)
+        if navgrid is None or navgrid.is_free((x, y)):
+            return Pose2D(x, y, math.atan2(region.y - y, region.x - x))
+    return None

@@ -1,0 +1,269 @@
+"""Run outputs: result.json, failure-mode rules, plots, and the MCAP bag read back by an independent reader.
+
+The bag is written with ``rosbags``; here it is read with the ``mcap`` package and a hand-written CDR
+decoder, so the two implementations check each other.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import struct
+from dataclasses import dataclass
+
+import numpy as np
+import pytest
+from mcap.reader import make_reader
+
+from live_bt.detection import Detection
+from live_bt.geometry import Pose2D
+from live_bt.maps.vectormap import VectorMap
+from live_bt.results import failure_modes as fm
+from live_bt.results.atomic import is_complete
+from live_bt.results.result_record import RESULT_KEYS, build_result
+from live_bt.results.run_log import RunLog
+from live_bt.results.writer import write_run
+from live_bt.scan import LaserScan, beam_angles
+
+
+class Cdr:
+    """Minimal little-endian CDR reader (alignment relative to the end of the 4-byte encapsulation)."""
+
+    def __init__(self, data: bytes):
+        assert data[:2] == b"\x00\x01", "expected CDR little endian"
+        self.buf, self.pos = memoryview(data)[4:], 0
+
+    def _align(self, n):
+        self.pos += (-self.pos) % n
+
+    def _unpack(self, fmt, size):
+        self._align(size)
+        (v,) = struct.unpack_from("<" + fmt, self.buf, self.pos)
+        self.pos += size
+        return v
+
+    def i32(self):
+        return self._unpack("i", 4)
+
+    def u32(self):
+        return self._unpack("I", 4)
+
+    def f32(self):
+        return self._unpack("f", 4)
+
+    def f64(self):
+        return self._unpack("d", 8)
+
+    def string(self):
+        n = self.u32()
+        s = bytes(self.buf[self.pos:self.pos + n - 1]).decode()
+        self.pos += n
+        return s
+
+    def array(self, dtype, size):
+        n = self.u32()
+        if size > 1 and n:
+            self._align(size)
+        a = np.frombuffer(self.buf, dtype=dtype, count=n, offset=self.pos).copy()
+        self.pos += n * size
+        return a
+
+    def header(self):
+        sec, nsec = self.i32(), self.u32()
+        return sec + nsec * 1e-9, self.string()
+
+    def pose(self):
+        return [self.f64() for _ in range(7)]
+
+
+def read_bag(bag_dir):
+    files = list(bag_dir.glob("*.mcap"))
+    assert len(files) == 1
+    out = {}
+    with open(files[0], "rb") as fh:
+        for schema, channel, message in make_reader(fh).iter_messages():
+            out.setdefault(channel.topic, []).append((schema.name, message.log_time, message.data))
+    return out
+
+
+@dataclass
+class Target:
+    name: str
+    x: float
+    y: float
+    yaw: float = 0.0
+    difficulty: str = "medium"
+
+
+class World:
+    name = "box"
+    map_path = "box.vectormap.txt"
+    map = VectorMap(np.array([(0, 0, 6, 0), (6, 0, 6, 4), (6, 4, 0, 4), (0, 4, 0, 0)], float), "box")
+    targets = {"t1": Target("t1", 5.0, 3.0), "t2": Target("t2", 1.0, 3.5, difficulty="hard")}
+    clutter = []
+    initial_conditions = [{"a1": Pose2D(1, 1, 0)}]
+
+
+@dataclass
+class Plan:
+    waypoints: list
+    path: np.ndarray
+    length: float
+
+
+def sample_log():
+    log = RunLog(World(), scan_period=0.5, map_period=1.0)
+    a_min, inc = beam_angles(math.radians(270), 181)
+    for i in range(41):
+        t = 0.1 * i
+        truth = Pose2D(1 + 0.1 * i, 1.0, 0.0)
+        log.pose("a1", t, Pose2D(truth.x + 0.02, truth.y, 0.01), truth)
+        log.scan("a1", t, LaserScan(a_min, inc, 0.05, 20.0, np.full(181, 2.0 + 0.01 * i), stamp=t))
+        log.search_map(t, np.full((40, 60), -1, np.int8), 0.1, Pose2D(0, 0, 0))
+        log.entropy(t, 100.0 - i)
+    log.plan("a1", 0.0, Plan([Pose2D(5, 1, 0)], np.array([[1, 1], [3, 1], [5, 1.0]]), 4.0))
+    log.regions(1.0, [{"id": "R1", "x": 5.0, "y": 3.0, "support": 4, "state": "open"}])
+    log.regions(1.5, [{"id": "R1", "x": 5.0, "y": 3.0, "support": 4, "state": "open"}])  # unchanged: dropped
+    log.regions(2.0, [{"id": "R1", "x": 5.0, "y": 3.0, "support": 4, "state": "claimed"}])
+    log.priority_waypoint("a1", 2.0, "R1", Pose2D(4.0, 2.0, 0.8))
+    det = Detection("t1", 5.05, 2.95, 3.25, "a1", robot_pose=Pose2D(4.0, 2.0, 0.8))
+    log.detection(det)
+    log.robot_status("a1", 4.0, "succeeded")
+    return log, det
+
+
+def test_run_log_throttles_and_measures():
+    log, _ = sample_log()
+    tr = log.robots["a1"]
+    assert len(tr.poses) == 41
+    assert [t for t, _ in tr.scans] == pytest.approx([0.0, 0.5, 1.0, 1.5, 2.0, 2.5, 3.0, 3.5, 4.0])
+    assert [m.t for m in log.maps] == pytest.approx([0.0, 1.0, 2.0, 3.0, 4.0])
+    assert len(log.region_snapshots) == 2
+    assert log.path_length("a1") == pytest.approx(4.0)           # truth
+    assert log.path_length("a1", truth=False) == pytest.approx(4.0, abs=0.05)
+    assert log.active_time("a1") == pytest.approx(4.0)
+
+
+def test_write_run_writes_everything_and_marks_complete(tmp_path):
+    log, det = sample_log()
+
+    class Server:
+        class config:
+            setting, live, reallocate_on_failure = "lidar_cpp", True, False
+        robots = {"a1": None}
+        failures = []
+        replans = []
+
+        def found_targets(self):
+            return {"t1": det}
+
+    result = build_result(setting="live", seed=3, world=World(), initial_condition=0, target_set=2,
+                          targets=["t1", "t2"], run_log=log, server=Server(), kinds={"a1": "a1"},
+                          visibility={"t2": [{"robot": "a1", "t": 2.0, "detected": False}]},
+                          end_time=4.0, end_reason="time_limit")
+    out = write_run(tmp_path / "run", log, result)
+    assert is_complete(out)
+    data = json.loads((out / "result.json").read_text())
+    for key in RESULT_KEYS:
+        assert key in data
+    assert data["setting"] == "live" and data["planner"] == "lidar_cpp" and data["live"] is True
+    assert data["seed"] == 3 and data["world"] == "box" and data["initial_condition"] == 0
+    assert data["initial_poses"] == {"a1": [1.0, 1.0, 0.0]}
+    assert data["targets"] == [{"name": "t1", "difficulty": "medium", "found": True},
+                               {"name": "t2", "difficulty": "hard", "found": False}]
+    assert data["success"] is False and data["failure_mode"] == fm.OBJECT_DETECTION_FAILURE
+    assert data["robots"]["a1"]["path_length"] == pytest.approx(4.0)
+    assert data["path_length_total"] == pytest.approx(4.0)
+    assert data["detections"] == [{"target": "t1", "robot": "a1", "time": 3.25, "position": [5.05, 2.95],
+                                   "pose": [4.0, 2.0, 0.8], "confidence": 1.0}]
+    assert data["priority_waypoints"][0]["region_id"] == "R1" and data["priority_waypoints_used"] == 1
+    for name in ("trajectory.png", "entropy.png"):
+        assert (out / name).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert (out / "bag" / "metadata.yaml").is_file()
+    assert not [p for p in out.rglob("*") if p.name.startswith(".")]  # no temporaries
+
+
+def test_bag_read_back_with_an_independent_reader(tmp_path):
+    log, det = sample_log()
+    out = write_run(tmp_path / "run", log, {"setting": "x"}, plots=False)
+    topics = read_bag(out / "bag")
+    assert set(topics) == {"/a1/pose", "/a1/scan", "/a1/global_plan", "/search_map", "/inspection_regions",
+                           "/detections"}
+    schema, t_ns, raw = topics["/a1/pose"][10]
+    assert schema == "geometry_msgs/msg/PoseStamped" and t_ns == 1_000_000_000
+    c = Cdr(raw)
+    stamp, frame = c.header()
+    x, y, z, qx, qy, qz, qw = c.pose()
+    assert stamp == pytest.approx(1.0) and frame == "map"
+    assert (x, y) == pytest.approx((2.02, 1.0)) and 2 * math.atan2(qz, qw) == pytest.approx(0.01)
+    assert len(topics["/a1/pose"]) == 41
+
+    schema, _, raw = topics["/a1/scan"][2]
+    assert schema == "sensor_msgs/msg/LaserScan"
+    c = Cdr(raw)
+    stamp, frame = c.header()
+    a_min, a_max, a_inc, _, _, r_min, r_max = (c.f32() for _ in range(7))
+    ranges = c.array(np.float32, 4)
+    assert stamp == pytest.approx(1.0) and frame == "a1/laser"
+    assert a_min == pytest.approx(-math.radians(135)) and a_max == pytest.approx(math.radians(135), abs=1e-5)
+    assert len(ranges) == 181 and ranges[0] == pytest.approx(2.10) and r_max == pytest.approx(20.0)
+
+    schema, _, raw = topics["/search_map"][0]
+    assert schema == "nav_msgs/msg/OccupancyGrid"
+    c = Cdr(raw)
+    c.header()
+    c.i32(), c.u32()
+    res, w, h = c.f32(), c.u32(), c.u32()
+    c.pose()
+    data = c.array(np.int8, 1)
+    assert (res, w, h) == (pytest.approx(0.1), 60, 40) and len(data) == 2400 and (data == -1).all()
+
+    schema, _, raw = topics["/a1/global_plan"][0]
+    assert schema == "nav_msgs/msg/Path"
+    c = Cdr(raw)
+    c.header()
+    n = c.u32()
+    pts = []
+    for _ in range(n):
+        c.header()
+        pts.append(c.pose()[:2])
+    assert np.allclose(pts, [[1, 1], [3, 1], [5, 1]])
+
+    schema, _, raw = topics["/detections"][0]
+    assert schema == "visualization_msgs/msg/MarkerArray"
+    c = Cdr(raw)
+    assert c.u32() == 1
+    stamp, frame = c.header()
+    ns, mid, mtype, action = c.string(), c.i32(), c.i32(), c.i32()
+    px, py = c.pose()[:2]
+    assert stamp == pytest.approx(3.25) and ns == "t1" and mtype == 9 and mid == 0 and action == 0
+    assert (px, py) == pytest.approx((5.05, 2.95))
+    assert len(topics["/inspection_regions"]) == 2
+
+
+def test_failure_mode_rules():
+    targets = ["a", "b"]
+    ok = fm.classify_failure(targets, ["a", "b"])
+    assert ok["success"] and ok["failure_mode"] is None
+    # plans followed, a target never in any camera: Path Failure
+    assert fm.classify_failure(targets, ["a"])["failure_mode"] == fm.PATH_FAILURE
+    # in the camera, not detected: Object Detection Failure
+    vis = [{"target": "b", "robot": "hsr", "t": 5.0, "detected": False}]
+    assert fm.classify_failure(targets, ["a"], visibility=vis)["failure_mode"] == fm.OBJECT_DETECTION_FAILURE
+    # a detected frame of a found target does not count
+    vis_found = {"a": [{"detected": False}], "b": []}
+    assert fm.classify_failure(targets, ["a"], visibility=vis_found)["failure_mode"] == fm.PATH_FAILURE
+    # robot failures end the trial: the earliest decides
+    fails = [{"robot": "a1", "reason": "fell", "t": 9.0}, {"robot": "hsr", "reason": "bumped", "t": 3.0}]
+    r = fm.classify_failure(targets, ["a"], fails, visibility=vis)
+    assert r["failure_mode"] == fm.HSR_NAVIGATION_FAILURE
+    assert r["robot_failures"] == [fm.HSR_NAVIGATION_FAILURE, fm.A1_LOCOMOTION_FAILURE]
+    # with reallocation the survivors' miss is blamed on detection first
+    r = fm.classify_failure(targets, ["a"], fails, visibility=vis, reallocated=True)
+    assert r["failure_mode"] == fm.OBJECT_DETECTION_FAILURE
+    assert fm.classify_failure(targets, ["a"], fails, reallocated=True)["failure_mode"] == fm.HSR_NAVIGATION_FAILURE
+    # a success stays a success even if a robot failed (the other one found everything)
+    assert fm.classify_failure(targets, ["a", "b"], fails)["success"]
+    # other terminal reasons by robot kind
+    assert fm.robot_failure_mode("stuck", "a1") == fm.A1_LOCOMOTION_FAILURE
+    assert fm.robot_failure_mode("comms_lost", "hsr") == fm.HSR_NAVIGATION_FAILURE

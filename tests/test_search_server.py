@@ -1,0 +1,249 @@
+"""The central search server: plans, search map, region registry and claims, detections, failures."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+import pytest
+
+from live_bt.clock import SimClock
+from live_bt.detection import Detection
+from live_bt.errors import InputError
+from live_bt.fov import camera_triangle, lidar_rectangle
+from live_bt.geometry import Pose2D
+from live_bt.maps.convert import rasterize
+from live_bt.maps.vectormap import VectorMap
+from live_bt.region_registry import CLAIMED, INSPECTED, NO_VIEWPOINT, OPEN, RegionRegistry
+from live_bt.robot import CameraModel, FailureReason, LidarModel, PoseEstimate
+from live_bt.search_server import InProcessTransport, PriorityWaypoint, SearchServer, ServerConfig
+
+try:
+    from live_bt.coverage.team import RobotSpec
+except ImportError:  # pragma: no cover - until the planner lands
+    @dataclass
+    class RobotSpec:
+        name: str
+        start: Pose2D
+        speed: float
+        footprint_radius: float = 0.25
+        lidar: LidarModel = field(default_factory=LidarModel)
+        camera: CameraModel = field(default_factory=CameraModel)
+
+
+@dataclass
+class Target:
+    name: str
+    x: float
+    y: float
+    yaw: float = 0.0
+    difficulty: str = "easy"
+
+
+class FakeWorld:
+    """Two rooms 6 x 5 m side by side, joined by a 1.2 m door; two targets."""
+
+    name = "two_rooms"
+
+    def __init__(self):
+        segs = [(0, 0, 12, 0), (12, 0, 12, 5), (12, 5, 0, 5), (0, 5, 0, 0),
+                (6, 0, 6, 1.9), (6, 3.1, 6, 5)]
+        self.map = VectorMap(np.array(segs, dtype=float), "two_rooms")
+        self.targets = {"left": Target("left", 2.0, 4.5), "right": Target("right", 10.5, 0.6, difficulty="hard"),
+                        "spare": Target("spare", 9.0, 4.5)}
+        self.initial_conditions = [{"a1": Pose2D(1, 1, 0), "hsr": Pose2D(11, 4, math.pi)}]
+
+    def static_grid(self, resolution):
+        return rasterize(self.map, resolution)
+
+
+@dataclass
+class Region:
+    id: str
+    x: float
+    y: float
+    support: int = 3
+    first_seen: float = 0.0
+    last_seen: float = 0.0
+    state: str = "open"
+
+
+def make_server(realloc=False, live=True, setting="lidar_cpp", timeout=5.0):
+    world = FakeWorld()
+    clock = SimClock()
+    team = [RobotSpec("a1", Pose2D(1, 1, 0), 0.5, 0.25), RobotSpec("hsr", Pose2D(11, 4, math.pi), 0.3, 0.25)]
+    cfg = ServerConfig(setting=setting, live=live, reallocate_on_failure=realloc, heartbeat_timeout=timeout)
+    return SearchServer(world, team, cfg, clock, targets=["left", "right"]), clock
+
+
+def est(x, y, yaw=0.0, t=0.0):
+    return PoseEstimate(Pose2D(x, y, yaw), t)
+
+
+def test_initial_plans_one_per_robot_and_versions_bump():
+    server, _ = make_server()
+    assert server.plan_version("a1") == 0
+    plans = server.initial_plans()
+    assert set(plans) == {"a1", "hsr"}
+    for name, plan in plans.items():
+        assert len(plan.waypoints) > 0 and plan.length > 0
+        assert server.plan_for(name) is plan
+        assert server.plan_version(name) == 1
+    server.initial_plans()  # idempotent
+    assert server.plan_version("a1") == 1
+    with pytest.raises(KeyError, match="unknown robot 'ghost'"):
+        server.plan_for("ghost")
+
+
+def test_observe_updates_search_map_and_entropy():
+    server, _ = make_server()
+    h0 = server.entropy()
+    pose = Pose2D(1.0, 2.5, 0.0)
+    server.observe("a1", est(1, 2.5), [camera_triangle(pose, math.radians(60), 3.0)], [], [])
+    assert server.entropy() < h0
+    assert server.camera_seen(np.array([[2.5, 2.5]]))[0]
+    assert not server.camera_seen(np.array([[9.0, 2.5]]))[0]  # other room, never looked at
+    server.observe("a1", est(1, 2.5), [lidar_rectangle(pose, 2.0, 2.0)], [], [])
+    assert server.search_map.lidar_seen.any()
+
+
+def test_claimed_region_not_offered_to_another_robot():
+    server, _ = make_server()
+    server.observe("a1", est(3, 2.5), [], [Region("a", 4.0, 2.5)], [])
+    offer = server.offer_region("a1", Pose2D(3, 2.5, 0))
+    assert isinstance(offer, PriorityWaypoint)
+    region = server.registry.get(offer.region_id)
+    assert region.state == CLAIMED and region.claimed_by == "a1"
+    # the viewpoint looks at the region from free space within camera range
+    assert math.hypot(offer.pose.x - 4.0, offer.pose.y - 2.5) <= 4.0
+    bearing = math.atan2(2.5 - offer.pose.y, 4.0 - offer.pose.x)
+    assert abs(math.remainder(bearing - offer.pose.yaw, 2 * math.pi)) < math.radians(30)
+    assert server.offer_region("hsr", Pose2D(5, 2.5, 0)) is None
+    server.release_region("a1", offer.region_id, inspected=False)
+    again = server.offer_region("hsr", Pose2D(5, 2.5, 0))
+    assert again is not None and again.region_id == offer.region_id
+
+
+def test_nearest_region_by_path_distance_not_straight_line():
+    server, _ = make_server()
+    # robot in the left room at (5.5, 4.5): region A is 1 m away straight through the wall at x=6
+    # but ~4 m by path (via the door); region B is 2.5 m away in its own room
+    server.observe("a1", est(5.5, 4.5), [], [Region("A", 6.6, 4.5), Region("B", 3.0, 4.5)], [])
+    offer = server.offer_region("a1", Pose2D(5.5, 4.5, 0))
+    assert offer is not None
+    reg = server.registry.get(offer.region_id)
+    assert (reg.x, reg.y) == (3.0, 4.5)
+
+
+def test_regions_merge_across_robots_and_camera_seen_ones_are_dropped():
+    server, _ = make_server()
+    server.observe("a1", est(3, 2.5), [], [Region("a1-1", 4.0, 2.5)], [])
+    server.observe("hsr", est(5, 2.5), [], [Region("hsr-7", 4.2, 2.6, support=5)], [])
+    live = [r for r in server.regions() if r.state == OPEN]
+    assert len(live) == 1 and live[0].support == 5 and len(live[0].sources) == 2
+    # a camera looks at the region: it is removed (marked inspected) and never offered
+    server.observe("a1", est(2.5, 2.5), [camera_triangle(Pose2D(2.5, 2.5, 0.0), math.radians(60), 3.0)], [], [])
+    assert server.regions()[0].state == INSPECTED
+    assert server.offer_region("a1", Pose2D(3, 2.5, 0)) is None
+    # a tracker re-reporting the same region does not resurrect it
+    server.observe("hsr", est(5, 2.5), [], [Region("hsr-7", 4.2, 2.6, support=6)], [])
+    assert server.offer_region("hsr", Pose2D(5, 2.5, 0)) is None
+
+
+def test_no_regions_offered_without_live():
+    server, _ = make_server(live=False)
+    server.observe("a1", est(3, 2.5), [], [Region("a", 4.0, 2.5)], [])
+    assert server.offer_region("a1", Pose2D(3, 2.5, 0)) is None
+
+
+def test_detections_count_once_and_match_nearest_target():
+    server, clock = make_server()
+    assert server.targets_total == 2 and not server.done()
+    d1 = Detection("left", 2.1, 4.4, 1.0, "a1", robot_pose=Pose2D(2, 3, 1.5))
+    d2 = Detection("left", 2.0, 4.5, 2.0, "hsr")
+    server.observe("a1", est(2, 3), [], [], [d1])
+    server.observe("hsr", est(3, 3), [], [], [d2])
+    assert server.found_targets() == {"left": d1}
+    # a detector that names a class, not an id: matched to the nearest true target
+    server.observe("hsr", est(10, 1), [], [], [Detection("suitcase", 10.3, 0.8, 3.0, "hsr")])
+    assert set(server.found_targets()) == {"left", "right"}
+    assert server.found_targets()["right"].target == "right"
+    assert server.done()
+    # a false positive far from every target is kept aside, not counted
+    server.observe("a1", est(1, 1), [], [], [Detection("suitcase", 6.0, 2.5, 4.0, "a1")])
+    assert len(server.unmatched) == 1 and len(server.found_targets()) == 2
+
+
+def test_inactive_target_is_not_counted():
+    server, _ = make_server()
+    server.observe("a1", est(9, 4), [], [], [Detection("spare", 9.0, 4.5, 1.0, "a1")])
+    assert server.found_targets() == {}
+
+
+def test_heartbeat_timeout_fails_robot_and_releases_claims():
+    server, clock = make_server(realloc=False, timeout=2.0)
+    server.initial_plans()
+    server.observe("hsr", est(5, 2.5), [], [Region("r", 4.0, 2.5)], [])
+    assert server.offer_region("hsr", Pose2D(5, 2.5, 0)) is not None
+    for _ in range(30):
+        clock.advance(0.1)
+        server.observe("a1", est(1, 1, t=clock.now()), [], [], [])
+    assert server.check_heartbeats() == ["hsr"]
+    assert server.robots["hsr"].failed and server.robots["hsr"].reason == FailureReason.COMMS_LOST
+    assert server.registry.claimed_by("hsr") == []
+    assert server.offer_region("a1", Pose2D(3, 2.5, 0)) is not None  # released for the survivor
+    assert server.offer_region("hsr", Pose2D(5, 2.5, 0)) is None    # a failed robot gets nothing
+    assert server.plan_version("a1") == 1                              # no reallocation when off
+    assert server.check_heartbeats() == []                             # reported once
+
+
+def test_reallocation_replans_survivor_over_unobserved_work():
+    server, clock = make_server(realloc=True)
+    plans = server.initial_plans()
+    hsr_area = np.asarray(plans["hsr"].path)
+    # a1 has observed its own (left) room
+    for x in (1.0, 3.0, 5.0):
+        server.observe("a1", est(x, 2.5), [lidar_rectangle(Pose2D(x, 2.5, 0), 4.0, 4.0)], [], [])
+    server.report_failure("hsr", FailureReason.BUMPED)
+    assert server.failures[0][:2] == ("hsr", FailureReason.BUMPED)
+    assert server.plan_version("a1") == 2 and server.plan_version("hsr") == 1
+    new = np.asarray(server.plan_for("a1").path)
+    # the survivor's new plan goes where the failed robot was going (the right room, x > 6)
+    assert new[:, 0].max() > 6.5 and hsr_area[:, 0].max() > 6.5
+    assert server.replans and server.replans[-1][1] == ["a1"]
+
+
+def test_request_replan_subset_and_transport():
+    server, _ = make_server()
+    server.initial_plans()
+    transport = InProcessTransport(server)
+    transport.request_replan(["hsr"])
+    assert server.plan_version("hsr") == 2 and server.plan_version("a1") == 1
+    version, plan = transport.plan("hsr")
+    assert version == 2 and plan is server.plan_for("hsr")
+    transport.observe("a1", est(2, 3), [], [], [Detection("left", 2, 4.5, 1.0, "a1")])
+    transport.report_failure("hsr", FailureReason.FELL)
+    assert server.robots["hsr"].failed and not transport.done()
+
+
+def test_config_errors_are_clear():
+    with pytest.raises(InputError, match="did you mean 'visual_cpp'"):
+        ServerConfig(setting="visual_cp")
+    with pytest.raises(InputError, match="unknown server parameter"):
+        ServerConfig.from_dict({"setting": "lidar_cpp", "reallocate": True})
+    with pytest.raises(InputError, match="unknown target"):
+        SearchServer(FakeWorld(), [RobotSpec("a1", Pose2D(1, 1), 0.5)], ServerConfig(), SimClock(),
+                     targets=["nowhere"])
+
+
+def test_registry_release_gives_up_after_attempts():
+    reg = RegionRegistry()
+    reg.merge("a1", [Region("x", 1.0, 1.0)], 0.0)
+    rid = reg.available()[0].id
+    for _ in range(2):
+        reg.claim(rid, "a1", 0.0)
+        with pytest.raises(ValueError, match="not available"):
+            reg.claim(rid, "hsr", 0.0)
+        reg.release(rid, "a1", inspected=False)
+    assert reg.get(rid).state == NO_VIEWPOINT and reg.available() == []
