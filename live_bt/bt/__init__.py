@@ -1,0 +1,1 @@
+"""The behavior-tree node library on py_trees: coverage following, inspection preemption, recovery."""

@@ -1,0 +1,340 @@
+"""Load a mission file: includes, validation of every section, team and tree, all before the first tick.
+
+``load_mission`` returns a validated ``Mission`` or raises ValidationFailed listing every problem
+(file:line:column, key, closest valid name). Robot plugins are checked against the installed entry
+points, the world is loaded, and the tree is checked against the node registry.
+"""
+
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass, field
+from importlib import resources
+from pathlib import Path
+from typing import Any
+
+from ..errors import InputError, LiveBtError, SourceLocation
+from ..robot import RobotModel
+from .fields import check_mapping
+from .located import YList, YMap, load_located, location_of
+from .problems import Problems, ValidationFailed, suggest
+from .schema import CAMERA, LIDAR, LIVE, MODEL, PLANNER, ROBOT, RUN, SERVER, TOP
+from .tree_spec import TreeDecl, parse_tree
+
+
+@dataclass
+class RobotEntry:
+    """One robot of the team as the mission declares it (model already built)."""
+
+    name: str
+    plugin: str
+    model: RobotModel
+    params: dict[str, Any]
+    loc: SourceLocation
+    params_loc: SourceLocation
+
+
+@dataclass
+class Mission:
+    """A validated mission: everything the runner needs, nothing left to check."""
+
+    name: str
+    path: Path
+    description: str
+    world_path: Path
+    team: list[RobotEntry]
+    setting: str
+    live: dict[str, Any]
+    server: dict[str, Any]
+    run: dict[str, Any]
+    tree: TreeDecl
+    world: Any = None
+    files: list[str] = field(default_factory=list)
+
+    def robot(self, name: str) -> RobotEntry:
+        return next(r for r in self.team if r.name == name)
+
+
+def display_path(path: Path) -> str:
+    """How a file is named in messages: relative to the working directory when that is shorter."""
+    try:
+        rel = os.path.relpath(path)
+    except ValueError:
+        return str(path)
+    return rel if not rel.startswith("..") else str(path)
+
+
+def shipped_missions() -> dict[str, Path]:
+    """The missions shipped in the live_bt.missions package, by name (file stem)."""
+    root = resources.files("live_bt.missions")
+    return {p.name[:-5]: Path(str(p)) for p in root.iterdir() if p.name.endswith(".yaml")}
+
+
+def resolve_mission(name_or_path: str | os.PathLike) -> Path:
+    """A mission path as given, or the shipped mission of that name (``live``, ``lidar_cpp``, ...)."""
+    p = Path(name_or_path)
+    if p.is_file():
+        return p.resolve()
+    shipped = shipped_missions()
+    stem = p.name[:-5] if p.name.endswith(".yaml") else p.name
+    if str(name_or_path) in shipped or (p.parent == Path(".") and stem in shipped):
+        return shipped[stem].resolve()
+    raise InputError(f"no mission file or shipped mission named '{name_or_path}'.{suggest(stem, shipped)} "
+                     f"Shipped: {', '.join(sorted(shipped))}.", SourceLocation(str(name_or_path)))
+
+
+def _merge(base: YMap, over: YMap) -> YMap:
+    """Deep-merge two mappings; ``over`` (the including file) wins, mapping by mapping; lists are replaced."""
+    out = YMap(over.loc)
+    for src in (base, over):
+        for k, v in src.items():
+            if src is over and k in out and isinstance(out[k], YMap) and isinstance(v, YMap):
+                v = _merge(out[k], v)
+            out[k] = v
+            out.key_loc[k] = src.key_loc.get(k, src.loc)
+            out.val_loc[k] = src.val_loc.get(k, src.loc)
+    return out
+
+
+def _load_with_includes(path: Path, problems: Problems, files: list[str], stack: tuple[Path, ...] = ()) -> YMap:
+    try:
+        data = load_located(path, display_path(path))
+    except ValidationFailed as exc:
+        problems.extend(exc.errors)
+        return YMap(SourceLocation(display_path(path)))
+    except InputError as exc:
+        problems.extend([exc])
+        return YMap(SourceLocation(display_path(path)))
+    files.append(display_path(path))
+    if not isinstance(data, YMap):
+        problems.add("a mission file is a mapping of sections (world, team, planner, live, tree, ...)",
+                     getattr(data, "loc", SourceLocation(display_path(path), 1, 1)))
+        return YMap(SourceLocation(display_path(path)))
+    includes = data.get("include")
+    if includes is None:
+        return data
+    iloc = data.loc_of("include")
+    merged = YMap(data.loc)
+    if not isinstance(includes, list) or not all(isinstance(i, str) for i in includes):
+        problems.add("'include' must be a list of mission files", iloc, "include")
+        includes = []
+    for i, inc in enumerate(includes):
+        item_loc = location_of(includes, i, iloc)
+        target = (path.parent / inc).resolve()
+        if not target.is_file():
+            near = [p.name for p in path.parent.glob("*.yaml")]
+            problems.add(f"included file not found: {display_path(target)}.{suggest(Path(inc).name, near)}",
+                         item_loc, inc)
+            continue
+        if target in stack or target == path:
+            problems.add(f"include cycle: {' -> '.join(p.name for p in stack + (path, target))}", item_loc, inc)
+            continue
+        merged = _merge(merged, _load_with_includes(target, problems, files, stack + (path,)))
+    own = YMap(data.loc)
+    for k, v in data.items():
+        if k != "include":
+            own[k], own.key_loc[k], own.val_loc[k] = v, data.key_loc[k], data.val_loc[k]
+    return _merge(merged, own)
+
+
+def _relative(value: str, loc: SourceLocation) -> Path:
+    """A path written in a YAML file, resolved relative to that file."""
+    return (Path(loc.file).parent / value).resolve()
+
+
+def _check_team(team: Any, loc: SourceLocation, problems: Problems, overrides: dict[str, str],
+                check_plugins: bool) -> list[RobotEntry]:
+    from ..plugins import installed_plugins
+
+    if not isinstance(team, list) or not team:
+        problems.add("'team' must be a non-empty list of robots ({name, plugin, model, params})", loc, "team")
+        return []
+    installed = set(installed_plugins()) if check_plugins else set()
+    out: list[RobotEntry] = []
+    first_seen: dict[str, SourceLocation] = {}
+    for i, item in enumerate(team):
+        iloc = location_of(team, i, loc)
+        prefix = f"team[{i}]."
+        vals = check_mapping(item, ROBOT, "a robot", iloc, problems, prefix=prefix)
+        name = vals.get("name")
+        if name is None:
+            continue
+        nloc = location_of(item, "name", iloc)
+        if name in first_seen:
+            problems.add(f"robot named twice (first at {first_seen[name]})", nloc, f"{prefix}name")
+            continue
+        first_seen[name] = nloc
+        plugin = overrides.get(name, vals.get("plugin"))
+        ploc = location_of(item, "plugin", iloc)
+        if plugin is not None and check_plugins and plugin not in installed:
+            where = "from --robot override" if name in overrides else "plugin"
+            problems.add(f"robot plugin '{plugin}' ({where}) is not installed (entry-point group live_bt.robots)."
+                         f"{suggest(plugin, installed)}", ploc, f"{prefix}plugin")
+        model_data = item.get("model") if isinstance(item, dict) else None
+        mloc = location_of(item, "model", iloc)
+        model = _check_model(model_data or {}, mloc, problems, f"{prefix}model.")
+        if model is None or plugin is None:
+            continue
+        out.append(RobotEntry(name, plugin, model, dict(vals.get("params") or {}), nloc,
+                              location_of(item, "params", iloc)))
+    for name in overrides:
+        if name not in first_seen:
+            problems.add(f"--robot {name}=...: no robot of that name in the team.{suggest(name, first_seen)}",
+                         loc, "team")
+    return out
+
+
+def _check_model(data: Any, loc: SourceLocation, problems: Problems, prefix: str) -> RobotModel | None:
+    spec = dict(MODEL)
+    from .fields import Param
+
+    spec["lidar"] = Param("mapping", {})
+    spec["camera"] = Param("mapping", {})
+    before = len(problems.errors)
+    vals = check_mapping(data, spec, "the robot model", loc, problems, prefix=prefix)
+    for sub, sub_spec in (("lidar", LIDAR), ("camera", CAMERA)):
+        if sub in vals:
+            vals[sub] = check_mapping(data.get(sub) if isinstance(data, dict) else None, sub_spec, f"the {sub}",
+                                      location_of(data, sub, loc), problems, prefix=f"{prefix}{sub}.")
+    if len(problems.errors) != before:
+        return None
+    try:
+        return RobotModel.from_dict(vals)
+    except (KeyError, ValueError, TypeError) as exc:
+        problems.add(f"bad robot model: {exc}", loc, prefix.rstrip("."))
+        return None
+
+
+def _check_with(builder, data: dict, loc: SourceLocation, key: str, problems: Problems) -> None:
+    """Run another module's ``from_dict`` on a parameter mapping and report its complaint at ``loc``."""
+    try:
+        builder(dict(data))
+    except InputError as exc:
+        sub = f"{key}.{exc.key}" if exc.key else key
+        problems.add(exc.message, loc, sub)
+    except (KeyError, ValueError, TypeError) as exc:
+        msg = exc.args[0] if exc.args else str(exc)
+        problems.add(str(msg), loc, key)
+
+
+def _check_section_params(live: dict, server: dict, data: YMap, problems: Problems) -> None:
+    """Hand LIVE / server parameter mappings to their owners' from_dict so a typo fails before the first tick."""
+    live_map, server_map = data.get("live"), data.get("server")
+    checks = []
+    try:
+        from ..feature_classifier import ClassifierParams
+        checks.append((ClassifierParams.from_dict, live.get("classifier"), live_map, "live.classifier"))
+    except ImportError:
+        pass
+    try:
+        from ..inspection_regions import RegionParams
+        checks.append((RegionParams.from_dict, live.get("regions"), live_map, "live.regions"))
+    except ImportError:
+        pass
+    try:
+        from ..region_registry import RegistryParams
+        checks.append((RegistryParams.from_dict, server.get("regions"), server_map, "server.regions"))
+    except ImportError:
+        pass
+    for builder, value, parent, key in checks:
+        if value:
+            sub = key.split(".", 1)[1]
+            _check_with(builder, value, location_of(parent, sub, data.loc), key, problems)
+
+
+def _check_world(mission: Mission, data: YMap, problems: Problems) -> None:
+    try:
+        from ..world import load_world
+    except ImportError:
+        return
+    try:
+        world = load_world(mission.world_path)
+    except ValidationFailed as exc:
+        problems.extend(exc.errors)
+        return
+    except InputError as exc:
+        problems.extend([exc])
+        return
+    except LiveBtError as exc:
+        problems.add(str(exc), data.loc_of("world"), "world")
+        return
+    mission.world = world
+    ics = list(getattr(world, "initial_conditions", []) or [])
+    for robot in mission.team:
+        if "start" in robot.params:
+            continue
+        for k, ic in enumerate(ics):
+            if robot.name not in ic:
+                roles = ", ".join(sorted(ic))
+                problems.add(f"robot '{robot.name}' has no start pose: initial condition {k} of the world only "
+                             f"has roles {roles}.{suggest(robot.name, ic)}", robot.loc, "name")
+                break
+
+
+def load_mission(name_or_path: str | os.PathLike, overrides: dict[str, str] | None = None,
+                 check_plugins: bool = True, load_world: bool = True) -> Mission:
+    """Load and validate a mission; raises ValidationFailed (all problems) or InputError (file not found)."""
+    path = resolve_mission(name_or_path)
+    problems = Problems()
+    files: list[str] = []
+    data = _load_with_includes(path, problems, files)
+    problems.raise_if_any()
+    top = check_mapping(data, TOP, "a mission", data.loc, problems)
+    planner = check_mapping(data.get("planner"), PLANNER, "planner", data.loc_of("planner"), problems, "planner.") \
+        if "planner" in data else {}
+    live = check_mapping(data.get("live"), LIVE, "live", data.loc_of("live"), problems, "live.")
+    server = check_mapping(data.get("server"), SERVER, "server", data.loc_of("server"), problems, "server.")
+    run = check_mapping(data.get("run"), RUN, "run", data.loc_of("run"), problems, "run.")
+    team = _check_team(data.get("team"), data.loc_of("team"), problems, dict(overrides or {}), check_plugins) \
+        if "team" in data else []
+    world_path = Path()
+    if isinstance(top.get("world"), str):
+        wloc = data.loc_of("world")
+        world_path = _relative(top["world"], wloc)
+        if not world_path.is_file():
+            near = [p.name for p in world_path.parent.glob("*.yaml")] if world_path.parent.is_dir() else []
+            problems.add(f"world file not found: {display_path(world_path)}.{suggest(world_path.name, near)}",
+                         wloc, "world")
+    tree = TreeDecl(None)
+    if "tree" in data:
+        tree = _load_tree(data, problems)
+    _check_section_params(live, server, data, problems)
+    mission = Mission(name=top.get("name") or path.stem, path=path, description=top.get("description") or "",
+                      world_path=world_path, team=team, setting=planner.get("setting", ""), live=live,
+                      server=server, run=run, tree=tree, files=files)
+    if load_world and world_path.is_file() and not problems:
+        _check_world(mission, data, problems)
+    problems.raise_if_any()
+    return mission
+
+
+def _load_tree(data: YMap, problems: Problems) -> TreeDecl:
+    value, tloc = data["tree"], data.loc_of("tree")
+    if isinstance(value, str):
+        tpath = _relative(value, tloc)
+        if not tpath.is_file():
+            near = [p.name for p in tpath.parent.glob("*.yaml")] if tpath.parent.is_dir() else []
+            problems.add(f"tree file not found: {display_path(tpath)}.{suggest(tpath.name, near)}", tloc, "tree")
+            return TreeDecl(None)
+        try:
+            tdata = load_located(tpath, display_path(tpath))
+        except ValidationFailed as exc:
+            problems.extend(exc.errors)
+            return TreeDecl(None)
+        except InputError as exc:
+            problems.extend([exc])
+            return TreeDecl(None)
+        tree = parse_tree(tdata, getattr(tdata, "loc", tloc), tpath.parent, problems, _display_of)
+        tree.files.insert(0, display_path(tpath))
+        return tree
+    if isinstance(value, dict):
+        return parse_tree(value, tloc, Path(tloc.file).parent, problems, _display_of)
+    problems.add("'tree' must be a tree file path or a mapping with 'root'", tloc, "tree")
+    return TreeDecl(None)
+
+
+def _display_of(path: Path) -> str:
+    return display_path(path)
+
+
+__all__ = ["Mission", "RobotEntry", "load_mission", "resolve_mission", "shipped_missions", "YList"]

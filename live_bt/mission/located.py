@@ -1,0 +1,128 @@
+"""Safe YAML loading that keeps every key and value's file:line:column (for error messages).
+
+yaml.SafeLoader composes the node graph; we build plain dicts/lists from it ourselves so each
+mapping and sequence remembers where its keys and items were written. No tags beyond the YAML core
+schema are constructed, so a mission file can never name Python code.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+from ..errors import InputError, SourceLocation
+
+
+class YMap(dict):
+    """A mapping from a YAML file; ``loc`` is where it starts, ``key_loc``/``val_loc`` per key."""
+
+    def __init__(self, loc: SourceLocation):
+        super().__init__()
+        self.loc = loc
+        self.key_loc: dict[Any, SourceLocation] = {}
+        self.val_loc: dict[Any, SourceLocation] = {}
+
+    def loc_of(self, key: Any) -> SourceLocation:
+        """Where the value of ``key`` is written (the mapping itself when the key is absent)."""
+        return self.val_loc.get(key, self.key_loc.get(key, self.loc))
+
+
+class YList(list):
+    """A sequence from a YAML file; ``loc`` is where it starts, ``item_loc[i]`` where item i is."""
+
+    def __init__(self, loc: SourceLocation):
+        super().__init__()
+        self.loc = loc
+        self.item_loc: list[SourceLocation] = []
+
+    def loc_of(self, index: int) -> SourceLocation:
+        return self.item_loc[index] if 0 <= index < len(self.item_loc) else self.loc
+
+
+def node_location(node: yaml.Node, file: str) -> SourceLocation:
+    return SourceLocation(file, node.start_mark.line + 1, node.start_mark.column + 1)
+
+
+def location_of(container: Any, key: Any, default: SourceLocation | str) -> SourceLocation:
+    """The location of ``container[key]`` when the container came from YAML, else ``default``."""
+    if isinstance(container, YMap | YList):
+        return container.loc_of(key)
+    return default if isinstance(default, SourceLocation) else SourceLocation(default)
+
+
+class _Builder:
+    """Turns a composed node graph into YMap/YList/scalars; duplicate keys are errors, never overwritten."""
+
+    def __init__(self, file: str):
+        self.file = file
+        self.constructor = yaml.SafeLoader("")  # a SafeConstructor for core-schema scalars only
+        self.errors: list[InputError] = []
+
+    def build(self, node: yaml.Node) -> Any:
+        loc = node_location(node, self.file)
+        if isinstance(node, yaml.MappingNode):
+            out = YMap(loc)
+            for key_node, value_node in node.value:
+                if key_node.tag == "tag:yaml.org,2002:merge":
+                    self.errors.append(InputError("YAML merge keys ('<<') are not supported; use 'include'",
+                                                  node_location(key_node, self.file)))
+                    continue
+                key = self.build(key_node)
+                kloc = node_location(key_node, self.file)
+                if isinstance(key, YMap | YList):
+                    self.errors.append(InputError("a mapping key must be a plain scalar", kloc))
+                    continue
+                if key in out:
+                    self.errors.append(InputError(f"key written twice (first at line {out.key_loc[key].line})",
+                                                  kloc, str(key)))
+                    continue
+                out[key] = self.build(value_node)
+                out.key_loc[key] = kloc
+                out.val_loc[key] = node_location(value_node, self.file)
+            return out
+        if isinstance(node, yaml.SequenceNode):
+            out = YList(loc)
+            for item in node.value:
+                out.append(self.build(item))
+                out.item_loc.append(node_location(item, self.file))
+            return out
+        if not node.tag.startswith("tag:yaml.org,2002:"):
+            self.errors.append(InputError(f"YAML tag '{node.tag}' is not allowed (no custom tags or code in "
+                                          "mission files)", loc))
+            return None
+        try:
+            return self.constructor.construct_object(node, deep=True)
+        except yaml.YAMLError as exc:
+            self.errors.append(InputError(f"bad value: {exc}", loc))
+            return None
+
+
+def load_located(path: str | Path, display: str | None = None) -> Any:
+    """Load one YAML file into YMap/YList/scalars; syntax errors become InputError with file:line:column."""
+    path = Path(path)
+    file = display or str(path)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise InputError("file not found", SourceLocation(file)) from None
+    except OSError as exc:
+        raise InputError(f"cannot read file: {exc.strerror}", SourceLocation(file)) from None
+    try:
+        node = yaml.compose(text, Loader=yaml.SafeLoader)
+    except yaml.MarkedYAMLError as exc:
+        mark = exc.problem_mark or exc.context_mark
+        loc = SourceLocation(file, mark.line + 1, mark.column + 1) if mark else SourceLocation(file)
+        raise InputError(f"YAML syntax error: {exc.problem or exc}", loc) from None
+    except yaml.YAMLError as exc:
+        raise InputError(f"YAML error: {exc}", SourceLocation(file)) from None
+    if node is None:
+        return YMap(SourceLocation(file, 1, 1))
+    builder = _Builder(file)
+    data = builder.build(node)
+    if builder.errors:
+        from .problems import ValidationFailed
+
+        raise ValidationFailed(builder.errors)
+    return data

@@ -1,0 +1,161 @@
+"""The mission file format: every section's keys with types, defaults and docs (one source of truth).
+
+The loader validates against these specs; ``mission_json_schema`` turns them, with the node
+registry, into the JSON Schema that ``live-bt schema`` writes for yaml-language-server.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import MISSING, fields
+from typing import Any
+
+from ..robot import CameraModel, LidarModel, RobotModel
+from .fields import Param, mapping_schema, param_schema
+
+SETTINGS = ("lidar_cpp", "visual_cpp")
+
+TOP: dict[str, Param] = {
+    "name": Param("str", None, "mission name (defaults to the file name)"),
+    "description": Param("str", "", "one line shown by `live-bt validate`"),
+    "include": Param("str_list", [], "mission fragments merged under this file (paths relative to it); keys "
+                                     "written in this file take precedence, mapping by mapping"),
+    "world": Param("str", doc="world file (map, targets, clutter, people, initial conditions), relative to the file"),
+    "team": Param("any", doc="the robots: a list of {name, plugin, model, params}"),
+    "planner": Param("mapping", doc="global coverage planner settings"),
+    "live": Param("mapping", {}, "LIVE perception and priority waypoints"),
+    "server": Param("mapping", {}, "central search server"),
+    "run": Param("mapping", {}, "how the mission is run"),
+    "tree": Param("any", doc="the behavior tree: a tree file path, or a mapping with root / subtrees / include"),
+}
+
+PLANNER: dict[str, Param] = {
+    "setting": Param("choice", doc="lidar_cpp: coverage for the lidar footprint; visual_cpp: heuristic coverage "
+                                   "for the camera footprint", choices=SETTINGS),
+}
+
+LIVE: dict[str, Param] = {
+    "enabled": Param("bool", False, "classify lidar points (LTF/STF/DF), track inspection regions, insert "
+                                    "priority waypoints"),
+    "min_priority_interval": Param("float", 30.0, "seconds between two priority waypoints of one robot (the "
+                                                  "paper's maximum rate)", minimum=0.0),
+    "skip_observed": Param("bool", False, "skip global waypoints whose area is already observed"),
+    "observed_fraction": Param("float", 0.95, "with skip_observed: a waypoint is observed when this fraction of "
+                                              "the cells around it is lidar-seen", minimum=0.0),
+    "classifier": Param("mapping", {}, "FeatureClassifier parameters (EnML-like: sigma, thresholds, history)"),
+    "regions": Param("mapping", {}, "InspectionRegions parameters (pooling radius, LTF distance, expiry)"),
+}
+
+SERVER: dict[str, Param] = {
+    "reallocate_on_failure": Param("bool", False, "replan the survivors over a failed robot's unfinished work "
+                                                  "(beyond the paper; the live_realloc setting)"),
+    "heartbeat_timeout": Param("float", 5.0, "seconds without an observation before a robot counts as lost",
+                               minimum=0.0),
+    "grid_resolution": Param("float", 0.1, "search map / planning grid cell size (m)", minimum=0.01),
+    "search_map": Param("mapping", {}, "SearchMap parameters (sensor model)"),
+    "regions": Param("mapping", {}, "team region registry parameters"),
+    "viewpoint": Param("mapping", {}, "priority-waypoint viewpoint search (standoff etc.)"),
+}
+
+RUN: dict[str, Param] = {
+    "time_limit": Param("float", 900.0, "seconds of mission time before the run stops", minimum=0.0),
+    "tick_rate": Param("float", 10.0, "behavior-tree ticks per second of mission time", minimum=0.1),
+    "perception_rate": Param("float", 5.0, "localization steps per second (perception, server, priority offers)",
+                             minimum=0.1),
+    "seed": Param("int", 0, "default seed of the run"),
+    "initial_condition": Param("int", 0, "default index into the world's initial conditions", minimum=0),
+    "targets": Param("int", 0, "default index into the world's target sets", minimum=0),
+    "clock": Param("choice", "sim", "sim: simulated time as fast as possible; wall: real time (hardware)",
+                   choices=("sim", "wall")),
+}
+
+ROBOT: dict[str, Param] = {
+    "name": Param("str", doc="robot name; also its role in the world's initial conditions"),
+    "plugin": Param("str", "sim", "robot plugin (entry point in group live_bt.robots: sim, a1, hsr, ...)"),
+    "model": Param("mapping", {}, "RobotModel: footprint, speeds, lidar and camera"),
+    "params": Param("mapping", {}, "the plugin's own parameters (checked by the plugin when it is created)"),
+}
+
+
+def _dataclass_params(dc: type, docs: dict[str, str] | None = None) -> dict[str, Param]:
+    out = {}
+    for f in fields(dc):
+        default = f.default if f.default is not MISSING else None
+        if isinstance(default, bool):
+            t = "bool"
+        elif isinstance(default, int):
+            t = "float" if f.name in ("fov", "hfov") else "int"
+        elif isinstance(default, float):
+            t = "float"
+        elif isinstance(default, str):
+            t = "str"
+        else:
+            continue
+        if f.name in ("fov", "hfov"):
+            doc = "field of view; values > 2*pi are degrees"
+            default = round(math.degrees(default), 6)
+        else:
+            doc = (docs or {}).get(f.name, "")
+        out[f.name] = Param(t, default, doc)
+    return out
+
+
+MODEL: dict[str, Param] = _dataclass_params(RobotModel)
+LIDAR: dict[str, Param] = _dataclass_params(LidarModel)
+CAMERA: dict[str, Param] = _dataclass_params(CameraModel)
+
+
+def node_schema() -> dict[str, Any]:
+    """JSON Schema definitions of a tree node, one alternative per registered node type."""
+    from ..bt.registry import node_types
+
+    alternatives: list[dict[str, Any]] = []
+    leaf_names = []
+    for spec in node_types().values():
+        props = {k: param_schema(p) for k, p in spec.params.items()}
+        props["name"] = {"type": "string", "description": "display name of this node"}
+        required = [k for k, p in spec.params.items() if p.required]
+        if spec.child_key == "child":
+            props["child"] = {"$ref": "#/$defs/node"}
+            required.append("child")
+        elif spec.child_key == "children":
+            arr: dict[str, Any] = {"type": "array", "items": {"$ref": "#/$defs/node"}, "minItems": 1}
+            if isinstance(spec.children, int):
+                arr["minItems"] = arr["maxItems"] = spec.children
+            props["children"] = arr
+            required.append("children")
+        body: dict[str, Any] = {"type": "object", "additionalProperties": False, "properties": props}
+        if required:
+            body["required"] = required
+        else:
+            body = {"anyOf": [body, {"type": "null"}]}
+            leaf_names.append(spec.type)
+        alternatives.append({"type": "object", "additionalProperties": False, "required": [spec.type],
+                             "properties": {spec.type: body}, "description": spec.doc})
+    alternatives.insert(0, {"type": "string", "enum": leaf_names, "description": "a node without parameters"})
+    return {"oneOf": alternatives}
+
+
+def mission_json_schema() -> dict[str, Any]:
+    """The JSON Schema (draft 2020-12) of a mission file (and of fragments it includes)."""
+    model = mapping_schema(MODEL, "RobotModel")
+    model["properties"]["lidar"] = mapping_schema(LIDAR, "LidarModel")
+    model["properties"]["camera"] = mapping_schema(CAMERA, "CameraModel")
+    robot = mapping_schema(ROBOT, "one robot of the team")
+    robot["properties"]["model"] = model
+    tree_map = {"type": "object", "additionalProperties": False,
+                "properties": {"root": {"$ref": "#/$defs/node"},
+                               "subtrees": {"type": "object", "additionalProperties": {"$ref": "#/$defs/node"}},
+                               "include": {"type": "array", "items": {"type": "string"}}}}
+    top = mapping_schema(TOP, "A live_bt mission: world, team, planner, LIVE and the behavior tree.")
+    top.pop("required", None)   # a fragment may leave out anything; the loader checks the merged mission
+    props = top["properties"]
+    props["team"] = {"type": "array", "items": robot, "description": TOP["team"].doc}
+    props["planner"] = mapping_schema(PLANNER, TOP["planner"].doc)
+    props["live"] = mapping_schema(LIVE, TOP["live"].doc)
+    props["server"] = mapping_schema(SERVER, TOP["server"].doc)
+    props["run"] = mapping_schema(RUN, TOP["run"].doc)
+    props["tree"] = {"oneOf": [{"type": "string"}, tree_map], "description": TOP["tree"].doc}
+    return {"$schema": "https://json-schema.org/draft/2020-12/schema",
+            "$id": "https://live-bt.invalid/schema/mission.json", "title": "live_bt mission", **top,
+            "$defs": {"node": node_schema(), "tree_file": tree_map}}

@@ -1,0 +1,6 @@
+# Beyond the paper: Lidar CPP + LIVE, and when a robot fails the survivors are replanned over its
+# unfinished work (and its claimed inspection regions are released).
+name: live_realloc
+description: Lidar CPP + LIVE with reallocation on robot failure (beyond the paper)
+include: [live.yaml]
+server: {reallocate_on_failure: true}

@@ -1,0 +1,47 @@
+# The one behavior tree of the shipped missions (lidar_cpp, visual_cpp, live, live_realloc).
+# Each robot runs its own copy. Until every target is found: while healthy, follow the global coverage
+# plan, preempted by inspection of a priority waypoint when the waypoint manager holds one (LIVE on);
+# a failed navigation runs a recovery (back up / wait / replan, in turn) and retries, up to 3 times.
+# When the robot fails for good it reports the failure to the server and drops out.
+root:
+  Selector:
+    name: Mission
+    children:
+      - AllTargetsFound
+      - Sequence:
+          name: Search
+          memory: false
+          children:
+            - RobotHealthy
+            - Recovery:
+                name: RecoverNavigation
+                number_of_retries: 3
+                children:
+                  - Preempt:
+                      name: InspectOrCover
+                      children:
+                        - Subtree: {tree: Inspect}
+                        - FollowCoverage
+                  - Subtree: {tree: Recoveries}
+      - ReportFailure
+
+subtrees:
+  # LIVE: visit the priority waypoint of an inspection region, giving up after 90 s of mission time
+  Inspect:
+    Sequence:
+      name: InspectRegion
+      memory: false
+      children:
+        - RegionAvailable
+        - Timeout:
+            duration: 90
+            child: InspectRegion
+
+  # Nav2-style round-robin recoveries: each failure tries the next one
+  Recoveries:
+    RoundRobin:
+      name: Recoveries
+      children:
+        - BackUp: {distance: 0.3}
+        - Wait: {duration: 2.0}
+        - RequestReplan
