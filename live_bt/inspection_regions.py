@@ -1,0 +1,281 @@
+"""Inspection regions (paper section II-B.3): STFs pooled and filtered into places the camera should see.
+
+Per classified scan: (1) pool STFs on a grid of ``pool_radius`` (one point per cell, with its count);
+(2) drop pooled STFs within ``ltf_distance`` of an LTF of the same scan (localization drift makes wall
+points look unmapped). Drift of 10-20 cm can push a whole wall past the LTF threshold, leaving no LTF
+of it to be near, so by default the scan's expected map returns (where the ray cast says its LTFs
+should be) count as LTF evidence too (``use_expected``); (3) drop those inside camera-seen cells.
+
+What remains feeds persistent regions: each pooled point joins the nearest live region within
+``association_radius`` or starts a new one. A region is offered once its ``support`` (STF points
+pooled into it) reaches ``min_support``; it becomes ``inspected`` once a camera has seen its cell, and
+``expired`` when no STF supported it for ``expiry_time`` seconds. Ids carry the tracker's
+``id_prefix`` so the trackers of several robots merge into one team registry (``merge``).
+"""
+
+from __future__ import annotations
+
+import enum
+import math
+from collections.abc import Callable, Iterable
+from dataclasses import dataclass, field, fields
+from typing import Any
+
+import numpy as np
+from scipy.spatial import cKDTree
+
+from .errors import InputError
+from .feature_classifier import LTF, STF, Classification
+
+
+class RegionState(enum.StrEnum):
+    """Life cycle of a region: open (offered), claimed by a robot, inspected by a camera, or expired."""
+
+    OPEN = "open"
+    CLAIMED = "claimed"
+    INSPECTED = "inspected"
+    EXPIRED = "expired"
+
+
+LIVE_STATES = (RegionState.OPEN, RegionState.CLAIMED)
+# when fusing copies of one region, the more final state wins
+_STATE_RANK = {RegionState.EXPIRED: 0, RegionState.OPEN: 1, RegionState.CLAIMED: 2, RegionState.INSPECTED: 3}
+
+
+@dataclass
+class InspectionRegion:
+    """A place an unmapped object may be: position (support-weighted mean of its STFs), support count,
+    first / last seen times, state, the robot that claimed it, and whether a viewpoint exists."""
+
+    id: str
+    x: float
+    y: float
+    support: int
+    first_seen: float
+    last_seen: float
+    state: RegionState = RegionState.OPEN
+    claimed_by: str | None = None
+    no_viewpoint: bool = False
+    sources: set[str] = field(default_factory=set)
+
+    @property
+    def xy(self) -> np.ndarray:
+        return np.array([self.x, self.y])
+
+    @property
+    def live(self) -> bool:
+        return self.state in LIVE_STATES
+
+
+@dataclass
+class RegionParams:
+    """Pooling and filtering distances (m), support needed to offer a region, and expiry (s)."""
+
+    pool_radius: float = 0.2
+    ltf_distance: float = 0.45
+    use_expected: bool = True
+    association_radius: float = 0.6
+    min_support: int = 3
+    expiry_time: float = 60.0
+
+    def __post_init__(self) -> None:
+        for key in ("pool_radius", "association_radius", "expiry_time"):
+            if not getattr(self, key) > 0:
+                raise InputError(f"must be > 0, got {getattr(self, key)}", key=key)
+        if self.ltf_distance < 0:
+            raise InputError(f"must be >= 0, got {self.ltf_distance}", key="ltf_distance")
+        if int(self.min_support) != self.min_support or self.min_support < 1:
+            raise InputError(f"must be an integer >= 1, got {self.min_support}", key="min_support")
+        self.min_support = int(self.min_support)
+
+    @classmethod
+    def from_dict(cls, data: dict[str, Any] | None, where: str | None = None) -> RegionParams:
+        """Build from a YAML mapping; unknown keys raise InputError naming them (and ``where``)."""
+        data = dict(data or {})
+        names = {f.name for f in fields(cls)}
+        for key in sorted(set(data) - names):
+            raise InputError(f"unknown inspection region parameter; valid: {sorted(names)}", where, key)
+        try:
+            return cls(**data)
+        except InputError as e:
+            raise InputError(e.message, where, e.key) from None
+
+
+CameraSeenFn = Callable[[np.ndarray], np.ndarray]
+
+
+def pool_points(points: np.ndarray, radius: float) -> tuple[np.ndarray, np.ndarray]:
+    """Pooling operator: one centroid per ``radius``-sized grid cell, and how many points it stands for."""
+    if len(points) == 0:
+        return np.zeros((0, 2)), np.zeros(0, dtype=np.int64)
+    keys = np.floor(points / radius).astype(np.int64)
+    _, inverse, counts = np.unique(keys, axis=0, return_inverse=True, return_counts=True)
+    inverse = inverse.ravel()
+    sums = np.zeros((len(counts), 2))
+    np.add.at(sums, inverse, points)
+    return sums / counts[:, None], counts
+
+
+class InspectionRegions:
+    """Region tracker: feed it classified scans (``update``) or other trackers' regions (``merge``)."""
+
+    def __init__(self, params: RegionParams | None = None, id_prefix: str = "r"):
+        self.params = params or RegionParams()
+        self.id_prefix = id_prefix
+        self._regions: dict[str, InspectionRegion] = {}
+        self._next = 0
+        self._alias: dict[str, str] = {}             # source region id -> our region id
+        self._source_support: dict[str, int] = {}    # latest support reported by each source region
+
+    # ------------------------------------------------------------------ access
+    @property
+    def regions(self) -> list[InspectionRegion]:
+        """Every region ever made, in id order of creation."""
+        return list(self._regions.values())
+
+    def get(self, region_id: str) -> InspectionRegion:
+        if region_id in self._alias:
+            region_id = self._alias[region_id]
+        return self._regions[region_id]
+
+    def offered(self) -> list[InspectionRegion]:
+        """Live regions with enough support (open or claimed), the ones waypoints may be made for."""
+        return [r for r in self._regions.values() if r.live and r.support >= self.params.min_support]
+
+    def open_regions(self) -> list[InspectionRegion]:
+        """Offered regions nobody has claimed and that have a viewpoint."""
+        return [r for r in self.offered() if r.state is RegionState.OPEN and not r.no_viewpoint]
+
+    # ------------------------------------------------------------------ state changes
+    def claim(self, region_id: str, robot: str) -> InspectionRegion:
+        r = self.get(region_id)
+        if r.state is RegionState.CLAIMED and r.claimed_by != robot:
+            raise ValueError(f"region {r.id} already claimed by {r.claimed_by}")
+        if r.live:
+            r.state, r.claimed_by = RegionState.CLAIMED, robot
+        return r
+
+    def release(self, region_id: str) -> InspectionRegion:
+        r = self.get(region_id)
+        if r.state is RegionState.CLAIMED:
+            r.state, r.claimed_by = RegionState.OPEN, None
+        return r
+
+    def release_all(self, robot: str) -> list[InspectionRegion]:
+        """Release every region ``robot`` claimed (e.g. when it failed)."""
+        return [self.release(r.id) for r in self._regions.values() if r.claimed_by == robot]
+
+    def mark_inspected(self, region_id: str) -> InspectionRegion:
+        r = self.get(region_id)
+        r.state, r.claimed_by = RegionState.INSPECTED, None
+        return r
+
+    # ------------------------------------------------------------------ the per-scan update
+    def update(self, classification: Classification, camera_seen_fn: CameraSeenFn | None, now: float
+               ) -> list[InspectionRegion]:
+        """Pool and filter this scan's STFs, grow or start regions, retire inspected and stale ones.
+
+        ``camera_seen_fn(xy (N, 2)) -> bool (N,)`` tells which points a camera has already seen (for
+        example SearchMap.camera_seen_at). Returns the offered regions."""
+        p = self.params
+        pooled, counts = pool_points(classification.of(STF), p.pool_radius)
+        if len(pooled) and p.ltf_distance > 0:
+            ltf = classification.of(LTF)
+            expected = getattr(classification, "expected", None)
+            if p.use_expected and expected is not None:
+                ltf = np.vstack([ltf, expected[np.isfinite(expected[:, 0])]])
+            if len(ltf):
+                d, _ = cKDTree(ltf).query(pooled, k=1, distance_upper_bound=p.ltf_distance)
+                keep = ~np.isfinite(d)
+                pooled, counts = pooled[keep], counts[keep]
+        if len(pooled) and camera_seen_fn is not None:
+            keep = ~np.asarray(camera_seen_fn(pooled), dtype=bool)
+            pooled, counts = pooled[keep], counts[keep]
+        for xy, n in zip(pooled, counts):
+            self._add_support(float(xy[0]), float(xy[1]), int(n), now)
+        self.retire(camera_seen_fn, now)
+        return self.offered()
+
+    def retire(self, camera_seen_fn: CameraSeenFn | None, now: float) -> None:
+        """Mark live regions seen by a camera as inspected and open ones without support lately as expired."""
+        live = [r for r in self._regions.values() if r.live]
+        if live and camera_seen_fn is not None:
+            seen = np.asarray(camera_seen_fn(np.array([[r.x, r.y] for r in live])), dtype=bool)
+            for r, s in zip(live, seen):
+                if s:
+                    r.state, r.claimed_by = RegionState.INSPECTED, None
+        for r in live:
+            if r.state is RegionState.OPEN and now - r.last_seen > self.params.expiry_time:
+                r.state = RegionState.EXPIRED
+
+    def _nearest(self, x: float, y: float, states: Iterable[RegionState]) -> InspectionRegion | None:
+        states = tuple(states)
+        best, best_d = None, self.params.association_radius
+        for r in self._regions.values():
+            if r.state in states:
+                d = math.hypot(r.x - x, r.y - y)
+                if d <= best_d:
+                    best, best_d = r, d
+        return best
+
+    def _add_support(self, x: float, y: float, n: int, now: float) -> InspectionRegion:
+        r = self._nearest(x, y, LIVE_STATES) or self._nearest(x, y, (RegionState.EXPIRED,))
+        if r is None:
+            r = InspectionRegion(f"{self.id_prefix}{self._next}", x, y, 0, now, now)
+            self._next += 1
+            self._regions[r.id] = r
+        elif r.state is RegionState.EXPIRED:
+            r.state = RegionState.OPEN
+        total = r.support + n
+        r.x += (x - r.x) * n / total
+        r.y += (y - r.y) * n / total
+        r.support = total
+        r.last_seen = max(r.last_seen, now)
+        return r
+
+    # ------------------------------------------------------------------ team registry
+    def merge(self, regions: Iterable[InspectionRegion]) -> dict[str, str]:
+        """Fuse regions reported by other trackers (their ids must differ from ours: use prefixes).
+
+        A source region is matched once, to our nearest region within ``association_radius`` (or a new
+        one), and keeps that match; re-merging it replaces its previous support instead of adding it
+        again. The more final state wins (inspected > claimed > open > expired). Returns the mapping
+        source id -> our id."""
+        out: dict[str, str] = {}
+        for src in regions:
+            target = self._regions.get(self._alias.get(src.id, ""))
+            if target is None:
+                target = self._nearest(src.x, src.y, LIVE_STATES) or self._nearest(src.x, src.y, _STATE_RANK)
+            if target is None:
+                target = InspectionRegion(f"{self.id_prefix}{self._next}", src.x, src.y, 0,
+                                          src.first_seen, src.last_seen)
+                self._next += 1
+                self._regions[target.id] = target
+            self._alias[src.id] = target.id
+            target.sources.add(src.id)
+            old = self._source_support.get(src.id, 0)
+            added = src.support - old
+            self._source_support[src.id] = src.support
+            if added > 0:
+                total = target.support + added
+                target.x += (src.x - target.x) * added / total
+                target.y += (src.y - target.y) * added / total
+                target.support = total
+            target.first_seen = min(target.first_seen, src.first_seen)
+            target.last_seen = max(target.last_seen, src.last_seen)
+            if _STATE_RANK[RegionState(src.state)] > _STATE_RANK[target.state]:
+                target.state, target.claimed_by = RegionState(src.state), src.claimed_by
+            out[src.id] = target.id
+        return out
+
+    # ------------------------------------------------------------------ selection helpers
+    def nearest_region(self, robot_xy, navgrid, camera, segments, **kwargs):
+        """The open region nearest by path for a robot, with its priority waypoint (region_selection)."""
+        from .region_selection import nearest_region
+
+        return nearest_region(self.open_regions(), robot_xy, navgrid, camera, segments, **kwargs)
+
+    def priority_waypoint(self, region, navgrid, camera, segments, **kwargs):
+        from .region_selection import priority_waypoint
+
+        return priority_waypoint(region, navgrid, camera, segments, **kwargs)

@@ -1,0 +1,216 @@
+"""Choosing an inspection region for a robot and the priority waypoint to view it from (paper II-B.3, II-C).
+
+The nearest region is nearest by PATH on the navigation grid (geodesic distance field from the robot),
+not by a straight line through walls. Its priority waypoint is a pose on rings of standoff distances
+around the region, inside camera range, facing the region, on a collision-free cell of the inflated
+grid, reachable from the robot, and with an unobstructed line of sight to the region. The candidate
+preferred is the one nearest the robot by path plus a penalty for straying from the preferred standoff.
+A region with no such pose is marked ``no_viewpoint`` and is not offered.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from scipy.sparse import coo_matrix
+from scipy.sparse.csgraph import dijkstra
+
+from .geometry import Pose2D
+
+
+@dataclass
+class ViewpointParams:
+    """Where to look from: preferred / min standoff (m), the share of camera range usable, sampling."""
+
+    standoff: float = 1.5
+    min_standoff: float = 0.8
+    range_fraction: float = 0.9
+    rings: int = 4
+    angles: int = 32
+    standoff_weight: float = 2.0   # metres of path traded for one metre off the preferred standoff
+    los_margin: float = 0.1        # the line of sight stops this short of the region (it sits on a surface)
+
+
+@dataclass
+class RegionChoice:
+    """The region picked for a robot, the pose to view it from, and the path distance to that pose."""
+
+    region: Any
+    waypoint: Pose2D
+    path_distance: float
+
+
+def nearest_region(regions, robot_xy, navgrid, camera, segments, params: ViewpointParams | None = None,
+                   **overrides) -> RegionChoice | None:
+    """The region whose priority waypoint is nearest to the robot by path, or None if none can be viewed.
+
+    Regions flagged ``no_viewpoint`` or not open are skipped; each remaining region's viewpoint is
+    searched (and its ``no_viewpoint`` flag refreshed)."""
+    params = _params(params, overrides)
+    robot_xy = np.asarray(robot_xy, dtype=float).reshape(2)
+    field = _distance_field(navgrid, robot_xy)
+    best: RegionChoice | None = None
+    for region in regions:
+        if str(getattr(region, "state", "open")) != "open" or getattr(region, "no_viewpoint", False):
+            continue
+        found = _best_viewpoint(region, navgrid, camera, segments, params, field)
+        _flag(region, found is None)
+        if found is not None and (best is None or found[1] < best.path_distance):
+            best = RegionChoice(region, found[0], found[1])
+    return best
+
+
+def priority_waypoint(region, navgrid, camera, segments, robot_xy=None, params: ViewpointParams | None = None,
+                      **overrides) -> Pose2D | None:
+    """A pose to view ``region`` from (see module doc), or None after flagging ``region.no_viewpoint``.
+
+    With ``robot_xy`` the pose must be reachable from the robot and the nearest by path is preferred;
+    without it, any collision-free pose in line of sight, the one nearest the preferred standoff."""
+    params = _params(params, overrides)
+    field = None if robot_xy is None else _distance_field(navgrid, np.asarray(robot_xy, dtype=float).reshape(2))
+    found = _best_viewpoint(region, navgrid, camera, segments, params, field)
+    _flag(region, found is None)
+    return None if found is None else found[0]
+
+
+def _params(params: ViewpointParams | None, overrides: dict) -> ViewpointParams:
+    params = params or ViewpointParams()
+    if overrides:
+        known = set(ViewpointParams.__dataclass_fields__)
+        unknown = sorted(set(overrides) - known)
+        if unknown:
+            raise TypeError(f"unknown viewpoint parameter(s) {unknown}; valid: {sorted(known)}")
+        params = ViewpointParams(**{**params.__dict__, **overrides})
+    return params
+
+
+def _flag(region, no_viewpoint: bool) -> None:
+    try:
+        region.no_viewpoint = no_viewpoint
+    except AttributeError:
+        pass
+
+
+def _best_viewpoint(region, navgrid, camera, segments, params: ViewpointParams, field: np.ndarray | None):
+    """(pose, path distance) of the best candidate viewpoint, or None."""
+    target = np.array([float(region.x), float(region.y)])
+    reach = float(camera.max_range) * params.range_fraction
+    lo = min(params.min_standoff, reach)
+    radii = np.linspace(lo, reach, max(1, params.rings)) if reach > lo else np.array([reach])
+    theta = np.arange(params.angles) * (2.0 * math.pi / params.angles)
+    rr, tt = np.meshgrid(radii, theta, indexing="ij")
+    rr, tt = rr.ravel(), tt.ravel()
+    cand = target + np.column_stack([rr * np.cos(tt), rr * np.sin(tt)])
+    ok = _is_free(navgrid, cand)
+    if field is not None:
+        path = _field_at(navgrid, field, cand)
+        ok &= np.isfinite(path)
+    else:
+        path = np.zeros(len(cand))
+    if ok.any():
+        idx = np.flatnonzero(ok)
+        idx = idx[_line_of_sight(cand[idx], target, segments, params.los_margin)]
+        ok[:] = False
+        ok[idx] = True
+    if not ok.any():
+        return None
+    cost = np.where(ok, path + params.standoff_weight * np.abs(rr - params.standoff), np.inf)
+    i = int(np.argmin(cost))
+    yaw = math.atan2(target[1] - cand[i, 1], target[0] - cand[i, 0])
+    return Pose2D(float(cand[i, 0]), float(cand[i, 1]), yaw), float(path[i])
+
+
+def _line_of_sight(origins: np.ndarray, target: np.ndarray, segments, margin: float) -> np.ndarray:
+    """Whether the segment from each origin to ``margin`` short of the target crosses no map segment."""
+    segs = np.asarray(getattr(segments, "segments", segments) if segments is not None else np.zeros((0, 4)),
+                      dtype=float).reshape(-1, 4)
+    if len(origins) == 0 or len(segs) == 0:
+        return np.ones(len(origins), dtype=bool)
+    v = target - origins
+    length = np.hypot(v[:, 0], v[:, 1])
+    end = origins + v * (np.maximum(length - margin, 0.0) / np.maximum(length, 1e-12))[:, None]
+    # only segments near the bounding box of all sight lines can block
+    lo = np.minimum(origins.min(axis=0), target) - 1e-6
+    hi = np.maximum(origins.max(axis=0), target) + 1e-6
+    near = ((np.maximum(segs[:, 0], segs[:, 2]) >= lo[0]) & (np.minimum(segs[:, 0], segs[:, 2]) <= hi[0])
+            & (np.maximum(segs[:, 1], segs[:, 3]) >= lo[1]) & (np.minimum(segs[:, 1], segs[:, 3]) <= hi[1]))
+    segs = segs[near]
+    if len(segs) == 0:
+        return np.ones(len(origins), dtype=bool)
+    p, r = origins[:, None, :], (end - origins)[:, None, :]
+    q, s = segs[None, :, :2], (segs[:, 2:] - segs[:, :2])[None, :, :]
+    den = r[..., 0] * s[..., 1] - r[..., 1] * s[..., 0]
+    qp = q - p
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t = (qp[..., 0] * s[..., 1] - qp[..., 1] * s[..., 0]) / den
+        u = (qp[..., 0] * r[..., 1] - qp[..., 1] * r[..., 0]) / den
+    cross = (np.abs(den) > 1e-12) & (t >= 0) & (t <= 1) & (u >= 0) & (u <= 1)
+    return ~cross.any(axis=1)
+
+
+# ----------------------------------------------------------------------------- grid access
+def _grid_geometry(navgrid) -> tuple[np.ndarray, float, tuple[float, float]]:
+    """(free mask, resolution, origin xy) of a NavGrid (or anything with ``free`` and a ``grid``)."""
+    free = np.asarray(navgrid.free, dtype=bool)
+    res = getattr(navgrid, "resolution", None) or navgrid.grid.resolution
+    origin = getattr(navgrid, "origin_xy", None)
+    if origin is None:
+        o = navgrid.grid.origin
+        origin = (float(o.x), float(o.y))
+    return free, float(res), (float(origin[0]), float(origin[1]))
+
+
+def _cells(navgrid, xy: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    free, res, (ox, oy) = _grid_geometry(navgrid)
+    xy = np.asarray(xy, dtype=float).reshape(-1, 2)
+    cols = np.floor((xy[:, 0] - ox) / res).astype(np.int64)
+    rows = np.floor((xy[:, 1] - oy) / res).astype(np.int64)
+    ok = (rows >= 0) & (rows < free.shape[0]) & (cols >= 0) & (cols < free.shape[1])
+    return np.clip(rows, 0, free.shape[0] - 1), np.clip(cols, 0, free.shape[1] - 1), ok
+
+
+def _is_free(navgrid, xy: np.ndarray) -> np.ndarray:
+    rows, cols, ok = _cells(navgrid, xy)
+    return np.asarray(navgrid.free, dtype=bool)[rows, cols] & ok
+
+
+def _field_at(navgrid, field: np.ndarray, xy: np.ndarray) -> np.ndarray:
+    rows, cols, ok = _cells(navgrid, xy)
+    return np.where(ok, field[rows, cols], np.inf)
+
+
+def _distance_field(navgrid, robot_xy: np.ndarray) -> np.ndarray:
+    """Geodesic metres from the robot: NavGrid.distance_field, else a private csgraph Dijkstra."""
+    if hasattr(navgrid, "distance_field"):
+        return np.asarray(navgrid.distance_field(robot_xy), dtype=float)
+    return _dijkstra_field(navgrid, robot_xy)
+
+
+def _dijkstra_field(navgrid, robot_xy: np.ndarray) -> np.ndarray:
+    """Fallback: 8-connected Dijkstra over the free mask (scipy.sparse.csgraph), from the nearest free cell."""
+    free, res, _ = _grid_geometry(navgrid)
+    h, w = free.shape
+    out = np.full((h, w), np.inf)
+    if not free.any():
+        return out
+    rows, cols, ok = _cells(navgrid, robot_xy)
+    fr, fc = np.nonzero(free)
+    k = int(np.argmin((fr - rows[0]) ** 2 + (fc - cols[0]) ** 2))
+    ids = np.full((h, w), -1, dtype=np.int64)
+    ids[fr, fc] = np.arange(len(fr))
+    src, dst, cost = [], [], []
+    for dr, dc in ((0, 1), (1, 0), (1, 1), (1, -1)):
+        a = ids[0:h - dr, max(0, -dc):w - max(0, dc)]
+        b = ids[dr:h, max(0, dc):w - max(0, -dc)]
+        m = (a >= 0) & (b >= 0)
+        src.append(a[m])
+        dst.append(b[m])
+        cost.append(np.full(int(m.sum()), math.hypot(dr, dc) * res))
+    n = len(fr)
+    graph = coo_matrix((np.concatenate(cost), (np.concatenate(src), np.concatenate(dst))), shape=(n, n)).tocsr()
+    dist = dijkstra(graph, directed=False, indices=k)
+    out[fr, fc] = dist
+    return out
