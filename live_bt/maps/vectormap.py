@@ -1,16 +1,24 @@
 """AMRL vector maps (``NAME.vectormap.txt`` / ``.vectormap.json``): a static map as line segments.
 
-PROVISIONAL minimal version (txt read only); the foundation work replaces it keeping the API.
+Text: one segment per line, ``x1, y1, x2, y2`` in metres (commas or blanks; blank lines and ``#``
+comments skipped). JSON: a list of ``{"p0": {"x": .., "y": ..}, "p1": {"x": .., "y": ..}}``. On load the
+map is cleaned as EnML does: collinear segments that overlap or touch are merged, then segments shorter
+than 5 cm are dropped. Bad files raise MapFormatError naming the file and line.
 """
 
 from __future__ import annotations
 
+import json
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
-from ..errors import MapFormatError
+from ..errors import MapFormatError, SourceLocation
+
+MIN_LENGTH = 0.05  # m: shorter segments are dropped on load
+COLLINEAR_ANGLE = 0.01  # rad: directions this close count as parallel
+COLLINEAR_DIST = 0.01  # m: endpoints this close to the other's line count as on it; also the touching gap
 
 
 @dataclass
@@ -20,27 +28,225 @@ class VectorMap:
     segments: np.ndarray
     name: str = ""
 
+    def __post_init__(self) -> None:
+        seg = np.asarray(self.segments, dtype=float)
+        if seg.size == 0:
+            seg = np.zeros((0, 4))
+        if seg.ndim != 2 or seg.shape[1] != 4:
+            raise ValueError(f"VectorMap segments must be (N, 4) rows x1, y1, x2, y2, got shape {seg.shape}")
+        self.segments = seg
+
+    def __len__(self) -> int:
+        return len(self.segments)
+
     def bounds(self) -> tuple[float, float, float, float]:
+        """(xmin, ymin, xmax, ymax) over every endpoint."""
         s = self.segments
+        if not len(s):
+            raise ValueError(f"vector map {self.name!r} has no segments, so no bounds")
         return (float(min(s[:, 0].min(), s[:, 2].min())), float(min(s[:, 1].min(), s[:, 3].min())),
                 float(max(s[:, 0].max(), s[:, 2].max())), float(max(s[:, 1].max(), s[:, 3].max())))
 
+    def lengths(self) -> np.ndarray:
+        s = self.segments
+        return np.hypot(s[:, 2] - s[:, 0], s[:, 3] - s[:, 1])
 
-def load_vectormap(path: str | Path) -> VectorMap:
-    path = Path(path)
+
+# ------------------------------------------------------------------------------------------------
+# EnML clean-up
+# ------------------------------------------------------------------------------------------------
+
+def _merge_groups(seg: np.ndarray, angle_tol: float, dist_tol: float) -> np.ndarray:
+    """Group label of every segment: transitive closure of 'collinear and overlapping or touching'."""
+    n = len(seg)
+    p, q = seg[:, :2], seg[:, 2:]
+    d = q - p
+    length = np.hypot(d[:, 0], d[:, 1])
+    u = d / length[:, None]
+    # pairs (i, j): j's endpoints lie on i's line and directions agree (up to sign)
+    cross_dir = np.abs(u[:, None, 0] * u[None, :, 1] - u[:, None, 1] * u[None, :, 0])
+    rel_p = p[None, :, :] - p[:, None, :]
+    rel_q = q[None, :, :] - p[:, None, :]
+    off_p = np.abs(u[:, None, 0] * rel_p[..., 1] - u[:, None, 1] * rel_p[..., 0])
+    off_q = np.abs(u[:, None, 0] * rel_q[..., 1] - u[:, None, 1] * rel_q[..., 0])
+    along_p = u[:, None, 0] * rel_p[..., 0] + u[:, None, 1] * rel_p[..., 1]
+    along_q = u[:, None, 0] * rel_q[..., 0] + u[:, None, 1] * rel_q[..., 1]
+    lo = np.minimum(along_p, along_q)
+    hi = np.maximum(along_p, along_q)
+    overlap = (lo <= length[:, None] + dist_tol) & (hi >= -dist_tol)
+    near = (cross_dir < np.sin(angle_tol)) & (off_p < dist_tol) & (off_q < dist_tol) & overlap
+    near = near & near.T
+    label = np.arange(n)
+    ii, jj = np.nonzero(np.triu(near, 1))
+    # union-find over the pairs
+    parent = np.arange(n)
+
+    def find(a: int) -> int:
+        while parent[a] != a:
+            parent[a] = parent[parent[a]]
+            a = parent[a]
+        return a
+
+    for a, b in zip(ii.tolist(), jj.tolist()):
+        ra, rb = find(a), find(b)
+        if ra != rb:
+            parent[max(ra, rb)] = min(ra, rb)
+    label = np.array([find(a) for a in range(n)])
+    return label
+
+
+def merge_collinear(segments: np.ndarray, angle_tol: float = COLLINEAR_ANGLE,
+                    dist_tol: float = COLLINEAR_DIST) -> np.ndarray:
+    """Merge collinear segments that overlap or touch (gap <= dist_tol) into one spanning segment each.
+
+    A merged group keeps the line of its longest member; its extent covers every member's endpoints
+    projected on that line. Repeats until nothing merges; order of first appearance is kept.
+    """
+    seg = np.asarray(segments, dtype=float).reshape(-1, 4)
+    seg = seg[np.hypot(seg[:, 2] - seg[:, 0], seg[:, 3] - seg[:, 1]) > 0]
+    while len(seg) > 1:
+        label = _merge_groups(seg, angle_tol, dist_tol)
+        groups = np.unique(label)
+        if len(groups) == len(seg):
+            break
+        out = []
+        for g in groups:  # sorted roots = first member index, so order of appearance is kept
+            members = seg[label == g]
+            if len(members) == 1:
+                out.append(members[0])
+                continue
+            lens = np.hypot(members[:, 2] - members[:, 0], members[:, 3] - members[:, 1])
+            base = members[np.argmax(lens)]
+            origin = base[:2]
+            u = (base[2:] - base[:2]) / lens.max()
+            pts = members.reshape(-1, 2) - origin
+            t = pts @ u
+            out.append(np.concatenate([origin + t.min() * u, origin + t.max() * u]))
+        seg = np.array(out)
+    return seg
+
+
+def clean_segments(segments: np.ndarray, min_length: float = MIN_LENGTH) -> np.ndarray:
+    """EnML clean-up: merge overlapping collinear segments, then drop those shorter than ``min_length``."""
+    seg = merge_collinear(segments)
+    if not len(seg):
+        return np.zeros((0, 4))
+    return seg[np.hypot(seg[:, 2] - seg[:, 0], seg[:, 3] - seg[:, 1]) >= min_length]
+
+
+# ------------------------------------------------------------------------------------------------
+# reading
+# ------------------------------------------------------------------------------------------------
+
+def _parse_txt(text: str, path: str) -> np.ndarray:
     rows = []
+    for i, line in enumerate(text.splitlines(), 1):
+        body = line.split("#", 1)[0].strip()
+        if not body:
+            continue
+        parts = body.replace(",", " ").split()
+        if len(parts) != 4:
+            raise MapFormatError(f"expected 4 columns x1, y1, x2, y2, got {len(parts)}", SourceLocation(path, i))
+        try:
+            vals = [float(p) for p in parts]
+        except ValueError:
+            raise MapFormatError(f"non-numeric field in {body!r}", SourceLocation(path, i)) from None
+        if not all(np.isfinite(vals)):
+            raise MapFormatError(f"non-finite field in {body!r}", SourceLocation(path, i))
+        rows.append(vals)
+    return np.array(rows, dtype=float).reshape(-1, 4)
+
+
+def _element_lines(text: str) -> list[int]:
+    """1-based line where each element of the top-level JSON array starts."""
+    lines, depth, line, in_str, esc = [], 0, 1, False, False
+    for ch in text:
+        if ch == "\n":
+            line += 1
+        if in_str:
+            if esc:
+                esc = False
+            elif ch == "\\":
+                esc = True
+            elif ch == '"':
+                in_str = False
+            continue
+        if ch == '"':
+            in_str = True
+        elif ch in "[{":
+            depth += 1
+            if depth == 2:
+                lines.append(line)
+        elif ch in "]}":
+            depth -= 1
+    return lines
+
+
+def _parse_json(text: str, path: str) -> np.ndarray:
+    try:
+        data = json.loads(text)
+    except json.JSONDecodeError as e:
+        raise MapFormatError(f"invalid JSON: {e.msg}", SourceLocation(path, e.lineno, e.colno)) from None
+    if not isinstance(data, list):
+        raise MapFormatError('expected a JSON list of {"p0": {x, y}, "p1": {x, y}} segments', SourceLocation(path, 1))
+    where = _element_lines(text)
+    rows = []
+    for i, el in enumerate(data):
+        loc = SourceLocation(path, where[i] if i < len(where) else 0)
+        if not isinstance(el, dict):
+            raise MapFormatError(f"segment {i}: expected an object with p0 and p1, got {el!r}", loc)
+        vals = []
+        for pkey in ("p0", "p1"):
+            pt = el.get(pkey)
+            if not isinstance(pt, dict):
+                raise MapFormatError(f"segment {i}: missing or malformed point", loc, key=pkey)
+            for c in ("x", "y"):
+                v = pt.get(c)
+                if isinstance(v, bool) or not isinstance(v, int | float) or not np.isfinite(v):
+                    raise MapFormatError(f"segment {i}: expected a finite number, got {v!r}", loc, key=f"{pkey}.{c}")
+                vals.append(float(v))
+        rows.append(vals)
+    return np.array(rows, dtype=float).reshape(-1, 4)
+
+
+def read_segments(path: str | Path) -> np.ndarray:
+    """Raw segments of a .txt or .json vector map, without clean-up."""
+    path = Path(path)
     try:
         text = path.read_text()
     except OSError as e:
-        raise MapFormatError(f"cannot read vector map: {e.strerror}", str(path)) from None
-    for i, line in enumerate(text.splitlines(), 1):
-        if not line.strip():
-            continue
-        parts = [p for p in line.replace(",", " ").split()]
-        if len(parts) != 4:
-            raise MapFormatError(f"expected 4 columns x1, y1, x2, y2, got {len(parts)}", f"{path}:{i}")
-        try:
-            rows.append([float(p) for p in parts])
-        except ValueError:
-            raise MapFormatError(f"non-numeric field in {line.strip()!r}", f"{path}:{i}") from None
-    return VectorMap(np.array(rows, dtype=float).reshape(-1, 4), path.name.split(".")[0])
+        raise MapFormatError(f"cannot read vector map: {e.strerror}", SourceLocation(str(path))) from None
+    except UnicodeDecodeError:
+        raise MapFormatError("vector map is not text", SourceLocation(str(path))) from None
+    is_json = path.suffix.lower() == ".json" or text.lstrip().startswith("[")
+    return _parse_json(text, str(path)) if is_json else _parse_txt(text, str(path))
+
+
+def map_name(path: str | Path) -> str:
+    """``GDC1`` for ``.../GDC1.vectormap.txt``."""
+    return Path(path).name.split(".")[0]
+
+
+def load_vectormap(path: str | Path, clean: bool = True) -> VectorMap:
+    """Read an AMRL vector map (.txt or .json); ``clean`` applies the EnML clean-up."""
+    seg = read_segments(path)
+    if clean:
+        seg = clean_segments(seg)
+    return VectorMap(seg, map_name(path))
+
+
+# ------------------------------------------------------------------------------------------------
+# writing
+# ------------------------------------------------------------------------------------------------
+
+def save_vectormap(vmap: VectorMap, path: str | Path) -> Path:
+    """Write as text (``x1, y1, x2, y2`` lines) or, for a .json path, AMRL's JSON; values round-trip exactly."""
+    path = Path(path)
+    seg = np.asarray(vmap.segments, dtype=float).reshape(-1, 4)
+    if path.suffix.lower() == ".json":
+        items = [f'{{"p0":{{"x":{float(a)!r}, "y":{float(b)!r}}}, "p1":{{"x":{float(c)!r}, "y":{float(d)!r}}}}}'
+                 for a, b, c, d in seg]
+        path.write_text("[\n" + ",\n".join(items) + "\n]\n")
+    else:
+        path.write_text("".join(", ".join(repr(float(v)) for v in row) + "\n" for row in seg))
+    return path
