@@ -35,6 +35,7 @@ LABEL_NAMES = {LTF: "LTF", STF: "STF", DF: "DF"}
 _SIGMA_S = 0.05 ** 2
 _LTF_MAX_DISTANCE = 0.2
 _STF_MAX_DISTANCE = 0.15
+_LIMIT_EPS = 1e-4
 
 
 def threshold_for_distance(distance: float, sigma_s: float) -> float:
@@ -75,6 +76,9 @@ class ClassifierParams:
                 raise InputError(f"must be in (0, 1), got {v}", key=key)
         if int(self.history) != self.history or self.history < 1:
             raise InputError(f"must be an integer >= 1, got {self.history}", key="history")
+        for key in ("keyframe_interval", "keyframe_distance", "keyframe_angle"):
+            if not getattr(self, key) >= 0:
+                raise InputError(f"must be >= 0, got {getattr(self, key)}", key=key)
         if self.neighbour_beams < 0:
             raise InputError(f"must be >= 0, got {self.neighbour_beams}", key="neighbour_beams")
         if not 0.0 <= self.min_range < self.max_range:
@@ -166,7 +170,8 @@ class FeatureClassifier:
         p = self.params
         ranges = np.asarray(scan.ranges, dtype=np.float64)
         lo, hi = max(scan.range_min, p.min_range), min(scan.range_max, p.max_range)
-        valid = np.isfinite(ranges) & (ranges > lo) & (ranges < hi)
+        # a reading within _LIMIT_EPS of min or max range is a limit reading (float32 ranges round)
+        valid = np.isfinite(ranges) & (ranges > lo + _LIMIT_EPS) & (ranges < hi - _LIMIT_EPS)
         beams = np.flatnonzero(valid)
         world_angles = pose.yaw + scan.angles
         c, s = np.cos(world_angles[beams]), np.sin(world_angles[beams])
