@@ -1,0 +1,338 @@
+"""The A1 plugin over CAN, end to end on python-can's virtual bus (loopback, in-process) against the emulator."""
+
+from __future__ import annotations
+
+import math
+import uuid
+
+import can
+import numpy as np
+import pytest
+from live_bt_a1.can_adapter import CanBaseAdapter, CanConfig
+from live_bt_a1.can_codec import (
+    DBC_PATH,
+    FAULT_LOW_BATTERY,
+    FAULT_MOTOR_OVERTEMP,
+    FAULT_WATCHDOG,
+    FrameCodec,
+)
+from live_bt_a1.carrot_planner import HARDWARE_CEILINGS
+from live_bt_a1.emulator import A1BaseEmulator
+
+from live_bt.clock import SimClock
+from live_bt.geometry import Pose2D
+from live_bt.maps.occupancy import OccupancyGrid
+from live_bt.plugins import load_plugin
+from live_bt.robot import FailureReason, NavStatus, PluginContext, RobotModel
+
+DT = 0.01
+A1_MODEL = RobotModel(kind="a1", footprint_radius=0.3, max_linear_speed=0.6, max_angular_speed=1.0)
+
+
+def channel() -> str:
+    return f"a1-test-{uuid.uuid4().hex[:8]}"
+
+
+class Rig:
+    """A SimClock, the A1 plugin (built through its entry point) and its emulated base on a private channel."""
+
+    def __init__(self, params=None, world=None, start=(1.0, 2.0, 0.0)):
+        self.clock = SimClock()
+        self.channel = channel()
+        params = {"start": list(start), "can": {"interface": "virtual", "channel": self.channel},
+                  "emulator": True, **(params or {})}
+        self.robot = load_plugin("a1")("a1", A1_MODEL, params, PluginContext(clock=self.clock, world=world))
+        self.emu = self.robot.emulator
+        self.start = Pose2D(*start)
+        self.trace: list[tuple[float, float]] = []
+        self.clock.on_advance(lambda t, dt: self.trace.append(self.true_xy()))
+
+    def true_xy(self) -> tuple[float, float]:
+        p = self.start.compose(Pose2D(self.emu.x, self.emu.y, self.emu.yaw))
+        return (p.x, p.y)
+
+    def run(self, seconds: float, until=None) -> None:
+        for _ in range(int(round(seconds / DT))):
+            self.clock.advance(DT)
+            if until is not None and until():
+                return
+
+    def drive(self, goal: Pose2D, seconds: float = 60.0):
+        h = self.robot.navigate(goal)
+        self.run(seconds, until=lambda: h.status.done)
+        return h
+
+    def close(self):
+        self.robot.close()
+
+
+@pytest.fixture
+def rig():
+    rigs = []
+
+    def make(**kw):
+        rigs.append(Rig(**kw))
+        return rigs[-1]
+
+    yield make
+    for r in rigs:
+        r.close()
+
+
+def test_dbc_command_ranges_equal_the_hardware_ceilings_and_round_trip():
+    codec = FrameCodec(DBC_PATH)
+    sigs = {s.name: s for s in codec.message("A1_VelocityCmd").signals}
+    for axis, key in (("vx", "max_vx"), ("vy", "max_vy"), ("wz", "max_wz")):
+        assert sigs[axis].maximum == HARDWARE_CEILINGS[key] == -sigs[axis].minimum
+    msg = codec.encode("A1_OdomPose", {"x": -12.345, "y": 7.5, "yaw": -3.0})
+    name, v = codec.decode(msg)
+    assert name == "A1_OdomPose" and v == pytest.approx({"x": -12.345, "y": 7.5, "yaw": -3.0}, abs=1e-3)
+    with pytest.raises(Exception):  # noqa: B017  cantools refuses to encode out-of-range values
+        codec.encode("A1_VelocityCmd", {"vx": 2.0, "vy": 0, "wz": 0, "counter": 0, "estop": 0})
+
+
+def test_drives_to_goal_over_the_virtual_bus(rig):
+    r = rig()
+    goal = Pose2D(4.0, 4.0, math.pi / 2)
+    h = r.drive(goal)
+    assert h.status is NavStatus.SUCCEEDED and h.reason is None
+    est = r.robot.pose()
+    assert est.frame_id == "map" and est.pose.distance_to(goal) <= 0.15
+    assert abs(math.remainder(est.pose.yaw - goal.yaw, 2 * math.pi)) <= 0.15
+    # the base really moved there (its true pose, through the configured start pose)
+    assert math.dist(r.true_xy(), (goal.x, goal.y)) <= 0.16
+    c = r.robot.counters()
+    assert c["malformed"] == 0 and c["rx_A1_OdomPose"] > 100 and c["rx_A1_BaseHeartbeat"] > 20
+    assert r.emu.commands_received > 50
+    # never faster than the model's limit
+    v = np.diff(np.array(r.trace), axis=0) / DT
+    assert np.linalg.norm(v, axis=1).max() <= math.hypot(0.6, 0.3) + 1e-6
+    assert r.robot.path_length == pytest.approx(math.dist((1, 2), (4, 4)), rel=0.15)
+
+
+class WallWorld:
+    """A 6 m x 6 m room with a wall across the middle (x = 3 m) from y = 0 to 4.5 m."""
+
+    def static_grid(self, resolution):
+        n = int(round(6.0 / resolution))
+        data = np.zeros((n, n), dtype=np.int8)
+        data[0, :] = data[-1, :] = data[:, 0] = data[:, -1] = 100
+        c = int(round(3.0 / resolution))
+        data[: int(round(4.5 / resolution)), c] = 100
+        return OccupancyGrid(data, resolution, Pose2D(0.0, 0.0, 0.0))
+
+
+def test_plans_around_a_wall_with_the_worlds_static_grid(rig):
+    r = rig(world=WallWorld(), start=(1.5, 1.0, 0.0))
+    h = r.drive(Pose2D(4.5, 1.0, 0.0), seconds=90.0)
+    assert h.status is NavStatus.SUCCEEDED
+    assert h.path is not None and h.path[:, 1].max() > 4.5, "the plan goes round the wall's end"
+    tr = np.array(r.trace)
+    crossing = tr[np.abs(tr[:, 0] - 3.0) < 0.05]
+    assert len(crossing) and crossing[:, 1].min() > 4.5, "the base crossed x = 3 only past the wall"
+
+
+def test_goal_inside_a_wall_is_unreachable(rig):
+    r = rig(world=WallWorld(), start=(1.5, 1.0, 0.0))
+    h = r.drive(Pose2D(3.0, 8.0, 0.0), seconds=1.0)
+    assert h.status is NavStatus.FAILED and h.reason is FailureReason.UNREACHABLE
+
+
+def test_malformed_frames_are_counted_and_ignored(rig):
+    r = rig()
+    h = r.robot.navigate(Pose2D(4.0, 2.0, 0.0))
+    r.run(1.0)
+    noise = can.Bus(interface="virtual", channel=r.channel)
+    bad = [
+        can.Message(arbitration_id=0x555, data=b"\x01\x02", is_extended_id=False),          # unknown id
+        can.Message(arbitration_id=0x200, data=b"\x01\x02\x03", is_extended_id=False),      # pose, 3 bytes
+        can.Message(arbitration_id=0x300, data=b"\x01", is_extended_id=False),              # status, 1 byte
+        can.Message(arbitration_id=0x300, data=bytes([7, 0, 0, 50]), is_extended_id=False),  # mode 7: no such
+        can.Message(arbitration_id=0x300, data=bytes([1, 0, 0, 200]), is_extended_id=False),  # battery 200 %
+        can.Message(arbitration_id=0x200, data=b"\x00" * 6 + (32767).to_bytes(2, "little"),
+                    is_extended_id=False),                                                  # yaw 3.28 rad > pi
+        can.Message(arbitration_id=0x200, is_extended_id=True, data=b"\x00" * 8),           # extended id
+        can.Message(arbitration_id=0x200, is_remote_frame=True, dlc=8, is_extended_id=False),  # remote frame
+    ]
+    for _ in range(5):
+        for m in bad:
+            noise.send(m)
+        r.run(0.1)
+    # and a fuzz burst of random frames on the known ids
+    rng = np.random.default_rng(7)
+    n_fuzz = 0
+    for _ in range(200):
+        fid = int(rng.choice([0x011, 0x200, 0x201, 0x300]))
+        length = int(rng.integers(0, 9))
+        if fid in (0x200, 0x201) and length == 8:
+            continue  # a well-formed odometry frame would be valid data, not noise
+        noise.send(can.Message(arbitration_id=fid, data=rng.integers(0, 256, length, dtype=np.uint8).tobytes(),
+                               is_extended_id=False))
+        n_fuzz += 1
+    r.run(30.0, until=lambda: h.status.done)
+    noise.shutdown()
+    c = r.robot.counters()
+    assert c["malformed_unknown_id"] >= 5 + 5   # 0x555 and the extended-id frames
+    assert c["malformed_wrong_length"] >= 10
+    assert c["malformed_out_of_range"] >= 15
+    assert c["malformed_bad_frame"] >= 5        # remote frames
+    assert c["malformed"] >= 40 + n_fuzz // 3
+    assert r.robot.healthy(), "a garbage status frame is not a fall"
+    assert h.status is NavStatus.SUCCEEDED
+    assert r.robot.pose().pose.distance_to(Pose2D(4.0, 2.0)) <= 0.15
+
+
+def test_lost_base_heartbeat_stops_robot_then_fails_comms_lost(rig):
+    r = rig(params={"comms_lost_timeout": 1.0})
+    h = r.robot.navigate(Pose2D(8.0, 2.0, 0.0))
+    r.run(3.0)
+    assert r.robot.last_command[0] > 0.5
+    r.emu.silent_heartbeat = True
+    r.run(0.5 + 0.1)  # heartbeat_timeout 0.5 s and one control period
+    assert r.robot.last_command == (0.0, 0.0, 0.0)
+    assert h.status is NavStatus.RUNNING
+    x_stopped = r.true_xy()[0]
+    r.run(0.3)
+    assert r.true_xy()[0] == pytest.approx(x_stopped, abs=1e-9), "the base executes the zero command"
+    r.run(1.0)
+    assert h.status is NavStatus.FAILED and h.reason is FailureReason.COMMS_LOST
+    # back online: a new goal drives again
+    r.emu.silent_heartbeat = False
+    h2 = r.drive(Pose2D(x_stopped + 1.0, 2.0, 0.0), seconds=20.0)
+    assert h2.status is NavStatus.SUCCEEDED
+
+
+def test_lost_host_heartbeat_makes_the_base_stop(rig):
+    r = rig()
+    r.robot.navigate(Pose2D(8.0, 2.0, 0.0))
+    r.run(3.0)
+    assert r.emu.vx > 0.5
+    r.robot.driver.close()       # the host freezes: no more heartbeats or commands
+    r.run(0.6)                   # watchdog 0.5 s
+    assert (r.emu.vx, r.emu.vy, r.emu.wz) == (0.0, 0.0, 0.0)
+    assert r.emu.faults & FAULT_WATCHDOG
+    x = r.emu.x
+    r.run(1.0)
+    assert r.emu.x == x
+
+
+def test_host_heartbeat_alone_is_not_enough_for_the_base_to_move():
+    ch = channel()
+    emu = A1BaseEmulator("virtual", ch)
+    host = CanBaseAdapter(CanConfig(channel=ch))
+    try:
+        t = 0.0
+        for k in range(100):  # velocity commands without heartbeats: the base refuses to walk
+            t = k * DT
+            emu.step(t)
+            host.send_velocity(0.5, 0.0, 0.0, t)
+        assert emu.x == 0.0
+        for k in range(100, 200):  # with heartbeats (poll sends them) it walks
+            t = k * DT
+            emu.step(t)
+            host.poll(t)
+            host.send_velocity(0.5, 0.0, 0.0, t)
+        assert emu.x == pytest.approx(0.5, abs=0.05)
+        assert host.odometry().x == pytest.approx(emu.x, abs=0.02) and host.link_alive(t)
+    finally:
+        host.close()
+        emu.close()
+
+
+def test_stale_odometry_stops_the_robot_and_resumes(rig):
+    r = rig()
+    h = r.robot.navigate(Pose2D(6.0, 2.0, 0.0))
+    r.run(2.0)
+    assert r.robot.last_command[0] > 0.4
+    r.emu.silent_odometry = True
+    r.run(0.25 + 0.06)
+    assert r.robot.last_command == (0.0, 0.0, 0.0)
+    assert r.robot.counters()["safety_zero_stale"] >= 1
+    assert h.status is NavStatus.RUNNING
+    r.emu.silent_odometry = False
+    r.run(30.0, until=lambda: h.status.done)
+    assert h.status is NavStatus.SUCCEEDED
+
+
+def test_fall_fails_the_handle_with_fell(rig):
+    r = rig()
+    h = r.robot.navigate(Pose2D(6.0, 2.0, 0.0))
+    r.run(2.0)
+    r.emu.inject_fall()
+    r.run(0.2)
+    assert h.status is NavStatus.FAILED and h.reason is FailureReason.FELL
+    assert not r.robot.healthy() and r.robot.failure() is FailureReason.FELL
+    assert r.robot.last_command == (0.0, 0.0, 0.0)
+    h2 = r.robot.navigate(Pose2D(1.0, 2.0, 0.0))
+    assert h2.status is NavStatus.FAILED and h2.reason is FailureReason.FELL
+
+
+def test_terminal_fault_is_fell_but_low_battery_is_not(rig):
+    r = rig()
+    h = r.robot.navigate(Pose2D(6.0, 2.0, 0.0))
+    r.run(1.0)
+    r.emu.inject_fault(FAULT_LOW_BATTERY)
+    r.run(0.5)
+    assert h.status is NavStatus.RUNNING and r.robot.healthy()
+    r.emu.inject_fault(FAULT_MOTOR_OVERTEMP)
+    r.run(0.3)
+    assert h.status is NavStatus.FAILED and h.reason is FailureReason.FELL
+
+
+def test_blocked_base_fails_stuck(rig):
+    r = rig(params={"carrot": {"stuck_timeout": 2.0}})
+    h = r.robot.navigate(Pose2D(6.0, 2.0, 0.0))
+    r.run(1.0)
+    r.emu.blocked = True   # walking on the spot against something
+    r.run(5.0, until=lambda: h.status.done)
+    assert h.status is NavStatus.FAILED and h.reason is FailureReason.STUCK
+
+
+def test_stop_and_estop_send_zero_at_once(rig):
+    r = rig()
+    spy = can.Bus(interface="virtual", channel=r.channel)
+    codec = FrameCodec()
+    h = r.robot.navigate(Pose2D(8.0, 2.0, 0.0))
+    r.run(3.0)
+    while spy.recv(timeout=0.0) is not None:
+        pass
+    r.robot.stop()   # between two ticks: the zero frame is on the bus before the next control step
+    frames = [codec.decode(m) for m in iter(lambda: spy.recv(timeout=0.0), None)]
+    cmds = [v for name, v in filter(None, frames) if name == "A1_VelocityCmd"]
+    assert cmds and (cmds[-1]["vx"], cmds[-1]["vy"], cmds[-1]["wz"]) == (0.0, 0.0, 0.0)
+    assert h.status is NavStatus.CANCELLED
+    r.run(0.05)
+    assert r.emu.vx == 0.0
+    h2 = r.robot.navigate(Pose2D(8.0, 2.0, 0.0))
+    r.run(1.0)
+    r.robot.estop()
+    r.run(0.05)
+    assert r.emu.estopped and r.emu.mode == "ESTOP" and h2.status is NavStatus.CANCELLED
+    h3 = r.robot.navigate(Pose2D(8.0, 2.0, 0.0))
+    r.run(1.0)
+    assert h3.status is NavStatus.CANCELLED and r.emu.vx == 0.0, "e-stop is latched"
+    r.robot.reset_estop()
+    h4 = r.drive(Pose2D(5.0, 2.0, 0.0), seconds=20.0)
+    assert h4.status is NavStatus.SUCCEEDED
+    spy.shutdown()
+
+
+@pytest.mark.parametrize("params, key", [
+    ({"colour": "red"}, "colour"),
+    ({"can": {"interface": "nonesuch", "channel": "x"}}, "interface"),
+    ({"can": {"channel": "x", "speed": 3}}, "speed"),
+    ({"carrot": {"max_vx": 3.0}}, "max_vx"),
+    ({"carrot": {"max_wz": 9.0}}, "max_wz"),
+    ({"adapter": "mavlink"}, "adapter"),
+    ({"start": [0, "a"]}, "start"),
+    ({"stale_timeout": 0}, "stale_timeout"),
+])
+def test_bad_plugin_config_is_refused_naming_the_key(params, key):
+    with pytest.raises(ValueError, match=key):
+        load_plugin("a1")("a1", A1_MODEL, params, PluginContext(clock=SimClock()))
+
+
+def test_model_speed_above_ceiling_is_refused():
+    fast = RobotModel(kind="a1", max_linear_speed=5.0)
+    with pytest.raises(ValueError, match="max_vx"):
+        load_plugin("a1")("a1", fast, {"can": {"channel": channel()}}, PluginContext(clock=SimClock()))
