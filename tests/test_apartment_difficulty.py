@@ -1,0 +1,118 @@
+"""The apartment's target difficulties are real geometry, and every room is reachable through its doorways."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from live_bt.navgrid import NavGrid
+from live_bt.visibility import VisibilityParams, outline_samples, visible_fraction, world_visibility
+from live_bt.world import box_polygon, load_world, shipped_world
+
+# a point well inside every room of the drawing (the rooms the doorways must connect)
+ROOMS = {"living room": (5.0, 5.5), "kitchen": (15.0, 4.5), "corridor": (10.0, 11.0), "bedroom 1": (3.5, 14.5),
+         "bathroom": (9.0, 15.5), "bedroom 2": (15.5, 16.0), "hall": (25.0, 10.0)}
+ROBOT_RADIUS = 0.3          # the A1, the wider of the two robots
+CAMERA_HFOV = math.radians(58.0)
+
+
+@pytest.fixture(scope="module")
+def world():
+    return load_world(shipped_world("apartment"))
+
+
+@pytest.fixture(scope="module")
+def visibility(world):
+    return world_visibility(world, VisibilityParams(camera_range=4.0, robot_radius=ROBOT_RADIUS))
+
+
+def _fractions(visibility, difficulty):
+    return [v.fraction for v in visibility.values() if v.difficulty == difficulty]
+
+
+def test_easy_locations_are_seen_from_more_floor_than_medium_than_hard(visibility):
+    easy, medium, hard = (_fractions(visibility, d) for d in ("easy", "medium", "hard"))
+    assert easy and medium and hard
+    # every easy location beats every medium one, by a margin; the same for medium over hard
+    assert min(easy) > 2 * max(medium), visibility
+    assert min(medium) > 2 * max(hard), visibility
+    # easy = open floor (several percent of the whole reachable space), hard = a few poses (< 1 %)
+    assert min(easy) > 0.05 and max(hard) < 0.01
+
+
+def test_every_location_has_a_nearby_viewpoint(world, visibility):
+    """A robot that deliberately drives close to the object can see it (what LIVE's priority waypoint does)."""
+    for name, v in visibility.items():
+        assert v.seen_cells > 0, name
+        t = world.targets[name]
+        xy = v.grid.cell_centers()[v.seen]
+        assert np.hypot(xy[:, 0] - t.x, xy[:, 1] - t.y).min() < 2.0, name
+
+
+def test_visibility_is_blocked_by_walls_and_the_target_itself():
+    room = np.array([[0, 0, 10, 0], [10, 0, 10, 10], [10, 10, 0, 10], [0, 10, 0, 0], [5, 2, 5, 8.0]])
+    target = box_polygon(3.0, 5.0, 0.0, 0.55, 0.35)
+    occ = np.vstack([room, np.hstack([target, np.roll(target, -1, axis=0)])])
+    cams = np.array([[1.0, 5.0], [4.9, 5.0], [7.0, 5.0], [3.0, 9.5], [3.0, 5.2 + 3.9]])
+    f = visible_fraction(cams, target, occ, VisibilityParams(camera_range=4.0))
+    assert f[0] > 0.2                     # in front of the short side, nothing between
+    assert 0 < f[1] < 0.5                 # close, one side of the box hides the others
+    assert f[2] == 0.0                    # behind the wall at x = 5
+    assert f[3] == 0.0                    # beyond the 4 m range
+    assert f[4] > 0.2                     # just inside the range
+    assert len(outline_samples(target, 0.05)) == pytest.approx(2 * (0.55 + 0.35) / 0.05, abs=4)
+    # with a 58 degree camera, looking away from the target sees nothing
+    poses = np.array([[1.0, 5.0, 0.0], [1.0, 5.0, math.pi]])
+    g = visible_fraction(poses, target, occ, VisibilityParams(), hfov=CAMERA_HFOV)
+    assert g[0] == pytest.approx(f[0]) and g[1] == 0.0
+
+
+def test_every_room_is_reachable_from_every_start_pose(world):
+    nav = NavGrid(world.static_grid(0.05), ROBOT_RADIUS)
+    for i, ic in enumerate(world.initial_conditions):
+        for role, pose in ic.items():
+            assert nav.is_free((pose.x, pose.y)), (i, role)
+            for room, xy in ROOMS.items():
+                assert nav.is_free(xy), room
+                assert nav.reachable((pose.x, pose.y), xy), (i, role, room)
+
+
+def test_doorways_are_at_least_0_9_m_wide(world):
+    """Through every doorway a 0.9 m wide disc-robot passes: the rooms stay connected at 0.45 m inflation."""
+    nav = NavGrid(world.static_grid(0.05), 0.45)
+    start = ROOMS["hall"]
+    for room, xy in ROOMS.items():
+        assert nav.reachable(start, xy), room
+
+
+def test_a_tour_through_the_middle_of_rooms_sees_easy_targets_and_misses_hard_ones(world):
+    """The experiment's premise: a lidar-coverage-like path through room centres, camera looking ahead."""
+    nav = NavGrid(world.static_grid(0.05), 0.35)
+    stops = {"hall north": (25.0, 16.0), "hall south": (25.0, 4.0), **ROOMS}
+    order = ["hall north", "hall south", "kitchen", "living room", "corridor", "bedroom 1", "bathroom", "bedroom 2"]
+    legs = [nav.plan(stops[a], stops[b]) for a, b in zip(order, order[1:])]
+    assert all(leg is not None for leg in legs)
+    pts = _densify(np.vstack(legs), 0.1)
+    heading = np.arctan2(*np.diff(pts, axis=0).T[::-1])
+    seen = {}
+    for name in world.targets:
+        occ = world.all_segments([name])
+        poly = world.target_polygon(name)
+        both_ways = [np.column_stack([pts[1:], heading]), np.column_stack([pts[:-1], heading + math.pi])]
+        seen[name] = [bool((visible_fraction(p, poly, occ, VisibilityParams(), hfov=CAMERA_HFOV) >= 0.1).any())
+                      for p in both_ways]
+    by = {d: [s for n, s in seen.items() if world.targets[n].difficulty == d] for d in ("easy", "medium", "hard")}
+    assert all(all(s) for s in by["easy"]), seen
+    assert not any(any(s) for s in by["hard"]), seen
+    medium = [x for s in by["medium"] for x in s]
+    assert 0 < sum(medium) < len(medium), seen     # medium: sometimes seen, often missed
+
+
+def _densify(path: np.ndarray, step: float) -> np.ndarray:
+    out = [path[:1]]
+    for a, b in zip(path[:-1], path[1:]):
+        n = max(1, int(np.hypot(*(b - a)) / step))
+        out.append(a + (b - a) * (np.arange(1, n + 1) / n)[:, None])
+    return np.vstack(out)
