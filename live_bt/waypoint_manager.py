@@ -108,7 +108,8 @@ class WaypointManager:
         """Would a priority waypoint offered now be inserted? (following, and the rate limit has elapsed)."""
         if self.state is not WaypointState.FOLLOWING or self.priority is not None:
             return False
-        return self.last_priority_time is None or now - self.last_priority_time >= self.min_priority_interval
+        return (self.last_priority_time is None
+                or now - self.last_priority_time >= self.min_priority_interval - 1e-9)
 
     def offer(self, waypoint: PriorityWaypoint | None, now: float) -> bool:
         """Receive a priority waypoint (called each localization step); True when it was inserted."""

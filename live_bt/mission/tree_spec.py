@@ -215,3 +215,16 @@ def build_tree(tree: TreeDecl, ctx) -> py_trees.behaviour.Behaviour:
     if tree.root is None:
         raise ValueError("tree has no root")
     return build_node(tree.root, tree.subtrees, ctx)
+
+
+def load_tree_file(path: str | Path) -> TreeDecl:
+    """Load and validate a tree file on its own (``root`` + ``subtrees`` + ``include``)."""
+    from .loader import display_path
+
+    path = Path(path).resolve()
+    problems = Problems()
+    data = load_located(path, display_path(path))
+    tree = parse_tree(data, getattr(data, "loc", SourceLocation(display_path(path))), path.parent, problems,
+                      display_path)
+    problems.raise_if_any()
+    return tree

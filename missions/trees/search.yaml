@@ -29,7 +29,7 @@ subtrees:
   # LIVE: visit the priority waypoint of an inspection region, giving up after 90 s of mission time
   Inspect:
     Sequence:
-      name: InspectRegion
+      name: Inspection
       memory: false
       children:
         - RegionAvailable

@@ -1,0 +1,185 @@
+"""The ``live-bt`` command: run, tree, validate, schema, docs; bench and the ROS 2 commands are delegated.
+
+Errors in user input (missions, maps, options) are printed as file:line:column messages without a
+traceback and exit with status 2.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+from .errors import LiveBtError
+
+ROS_COMMANDS = ("server", "robot", "sim-ros")
+
+
+def _overrides(pairs: list[str] | None) -> dict[str, str]:
+    out: dict[str, str] = {}
+    for pair in pairs or []:
+        name, sep, plugin = pair.partition("=")
+        if not sep or not name or not plugin:
+            raise LiveBtError(f"--robot expects NAME=PLUGIN (e.g. --robot hsr=sim), got '{pair}'")
+        if name in out:
+            raise LiveBtError(f"--robot {name}=... given twice")
+        out[name] = plugin
+    return out
+
+
+def _parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(prog="live-bt", description="LIVE multi-robot visual search: behavior-tree missions")
+    sub = p.add_subparsers(dest="command", required=True, metavar="COMMAND")
+
+    def mission_arg(sp):
+        sp.add_argument("mission", help="mission file, or the name of a shipped mission (live, lidar_cpp, ...)")
+        sp.add_argument("--robot", action="append", metavar="NAME=PLUGIN",
+                        help="run robot NAME on another plugin (repeatable)")
+
+    r = sub.add_parser("run", help="run a mission to its end and write the run directory")
+    mission_arg(r)
+    r.add_argument("--seed", type=int, help="random seed (default: the mission's)")
+    r.add_argument("--initial-condition", type=int, metavar="K", help="index of the world's initial conditions")
+    r.add_argument("--targets", type=int, metavar="K", help="index of the world's target sets")
+    r.add_argument("--out", metavar="DIR", help="run directory to write (default: runs/<mission>)")
+    r.add_argument("--time-limit", type=float, metavar="S", help="override the mission's time limit (s)")
+    r.add_argument("--quiet", action="store_true", help="no status view, only the final summary")
+
+    t = sub.add_parser("tree", help="print the mission's behavior tree and write a Graphviz dot file")
+    mission_arg(t)
+    t.add_argument("--dot", metavar="FILE", help="dot file to write (default: <mission>_tree.dot)")
+
+    v = sub.add_parser("validate", help="check a mission (and everything it names) without running it")
+    mission_arg(v)
+
+    s = sub.add_parser("schema", help="write the JSON Schema of mission files (for yaml-language-server)")
+    s.add_argument("--out", metavar="FILE", help="file to write (default: stdout)")
+    s.add_argument("--tree-file", action="store_true", help="the schema of a tree file instead of a mission")
+
+    d = sub.add_parser("docs", help="regenerate the node reference in docs/missions.md")
+    d.add_argument("--file", default="docs/missions.md", help="markdown file holding the generated section")
+    d.add_argument("--check", action="store_true", help="fail if the file is not up to date")
+
+    sub.add_parser("bench", help="the paper's experiment (see `live-bt bench --help`)", add_help=False)
+    for cmd in ROS_COMMANDS:
+        sub.add_parser(cmd, help=f"ROS 2: {cmd} (see `live-bt {cmd} --help`)", add_help=False)
+    return p
+
+
+def cmd_run(args) -> int:
+    from .mission.status_view import StatusView
+    from .runner import run_mission
+
+    overrides = _overrides(args.robot)
+    from .mission.loader import load_mission
+
+    mission = load_mission(args.mission, overrides=overrides)
+    out = Path(args.out) if args.out else Path("runs") / mission.name
+    view = None if args.quiet else StatusView(sys.stdout)
+    print(f"live-bt: running mission '{mission.name}' ({mission.description or mission.path})", flush=True)
+    result = run_mission(mission, seed=args.seed, initial_condition=args.initial_condition, targets=args.targets,
+                         out_dir=out, progress=view.update if view else None, time_limit=args.time_limit)
+    if view:
+        view.close()
+    found = sum(1 for t in result["targets"] if t["found"])
+    lengths = ", ".join(f"{n} {r['path_length']:.1f} m" for n, r in result["robots"].items())
+    print(f"{'SUCCESS' if result['success'] else 'FAILURE'}: {found}/{len(result['targets'])} targets found "
+          f"({result['end_reason'].replace('_', ' ')} at t = {result['end_time']:.1f} s)"
+          + ("" if result["success"] else f"; failure mode: {result['failure_mode']}"))
+    print(f"path length: {lengths}; total {result['path_length_total']:.1f} m; "
+          f"priority waypoints used: {result['priority_waypoints_used']}")
+    print(f"results written to {result['out_dir']}/ (result.json, trajectory.png, entropy.png, bag/)")
+    return 0
+
+
+def cmd_tree(args) -> int:
+    from .bt.render import dot_tree, unicode_tree
+    from .mission.loader import load_mission
+
+    mission = load_mission(args.mission, overrides=_overrides(args.robot), load_world=False)
+    print(f"{mission.name}: one copy per robot ({', '.join(r.name for r in mission.team)})")
+    print(unicode_tree(mission.tree))
+    dot = Path(args.dot) if args.dot else Path(f"{mission.name}_tree.dot")
+    dot.write_text(dot_tree(mission.tree, mission.name), encoding="utf-8")
+    print(f"dot file written to {dot} (render: dot -Tpng {dot} -o {dot.with_suffix('.png')})")
+    return 0
+
+
+def cmd_validate(args) -> int:
+    from .mission.loader import load_mission
+
+    m = load_mission(args.mission, overrides=_overrides(args.robot))
+    team = ", ".join(f"{r.name} ({r.plugin})" for r in m.team)
+    live = "on" if m.live["enabled"] else "off"
+    print(f"{m.path}: OK — mission '{m.name}': planner {m.setting}, LIVE {live}, team {team}, "
+          f"world {getattr(m.world, 'name', m.world_path)}")
+    return 0
+
+
+def cmd_schema(args) -> int:
+    from .mission.schema import mission_json_schema
+
+    schema = mission_json_schema()
+    if args.tree_file:
+        schema = {"$schema": schema["$schema"], "title": "live_bt tree file", **schema["$defs"]["tree_file"],
+                  "$defs": {"node": schema["$defs"]["node"]}}
+    text = json.dumps(schema, indent=2) + "\n"
+    if args.out:
+        Path(args.out).write_text(text, encoding="utf-8")
+        print(f"JSON Schema written to {args.out}", file=sys.stderr)
+    else:
+        sys.stdout.write(text)
+    return 0
+
+
+def cmd_docs(args) -> int:
+    from .mission.docs import update_file
+
+    changed = update_file(Path(args.file), check=args.check)
+    if args.check and changed:
+        print(f"{args.file} is out of date: run `live-bt docs`", file=sys.stderr)
+        return 1
+    print(f"{args.file}: {'updated' if changed else 'up to date'}")
+    return 0
+
+
+def _delegate(command: str, argv: list[str]) -> int:
+    if command == "bench":
+        try:
+            from .bench.cli import main as bench_main
+        except ImportError as exc:
+            print(f"live-bt bench is not available in this installation ({exc})", file=sys.stderr)
+            return 2
+        return int(bench_main(argv) or 0)
+    try:
+        from .ros2.commands import main as ros_main
+    except ImportError as exc:
+        print(f"live-bt {command} needs the ROS 2 layer (live_bt.ros2), which is not available here ({exc}). "
+              "Install the ROS extras: pip install 'live-bt[ros]'", file=sys.stderr)
+        return 2
+    return int(ros_main(command, argv) or 0)
+
+
+def main(argv: list[str] | None = None) -> int:
+    argv = list(sys.argv[1:] if argv is None else argv)
+    if argv and argv[0] in ("bench", *ROS_COMMANDS):
+        try:
+            return _delegate(argv[0], argv[1:])
+        except LiveBtError as exc:
+            print(f"error: {exc}", file=sys.stderr)
+            return 2
+    args = _parser().parse_args(argv)
+    handlers = {"run": cmd_run, "tree": cmd_tree, "validate": cmd_validate, "schema": cmd_schema, "docs": cmd_docs}
+    try:
+        return handlers[args.command](args)
+    except LiveBtError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())

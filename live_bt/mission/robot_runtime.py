@@ -1,0 +1,134 @@
+"""One robot during a run: its plugin, tree, LIVE perception and the localization step that feeds the server.
+
+Each localization step (``run.perception_rate``) reads the plugin's pose estimate, scan and
+detections, classifies the scan (LTF/STF/DF) and tracks inspection regions when LIVE is on, sends it
+all to the search server (which counts it as the heartbeat), and offers the waypoint manager a
+priority waypoint when it is ready for one. ``tick`` ticks the robot's behavior tree once.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+from py_trees.common import Status
+
+from ..bt.context import RobotContext
+from ..fov import camera_triangle, lidar_rectangle
+from ..geometry import Pose2D
+from ..robot import RobotPlugin
+
+
+class RobotRuntime:
+    """Per-robot state of a run (see the module docstring)."""
+
+    def __init__(self, name: str, plugin: RobotPlugin, ctx: RobotContext, tree, server, run_log,
+                 classifier=None, regions=None, truth_pose=None):
+        self.name = name
+        self.plugin = plugin
+        self.ctx = ctx
+        self.tree = tree
+        self.server = server
+        self.log = run_log
+        self.classifier = classifier
+        self.regions = regions
+        self.truth_pose = truth_pose or (lambda: None)
+        self.last_pose_stamp: float | None = None
+        self.last_scan_stamp: float | None = None
+        self.last_pose: Pose2D | None = None
+        self.distance = 0.0
+        self.logged_version: int | None = None
+        self.logged_state: str | None = None
+        self.finished = False
+        self.region_count = 0
+
+    # -- localization step ------------------------------------------------------------------------
+    def localize(self, now: float) -> None:
+        est = self.plugin.pose()
+        if est is None or est.stamp == self.last_pose_stamp:
+            return                              # nothing new: no heartbeat (the server notices silence)
+        self.last_pose_stamp = est.stamp
+        pose = est.pose
+        if self.last_pose is not None:
+            self.distance += math.hypot(pose.x - self.last_pose.x, pose.y - self.last_pose.y)
+        self.last_pose = pose
+        model = self.plugin.model
+        fovs = [lidar_rectangle(pose, model.lidar.costmap_half_width, model.lidar.costmap_forward),
+                camera_triangle(pose, model.camera.hfov, model.camera.max_range)]
+        scan = self.plugin.scan()
+        new_scan = scan is not None and scan.stamp != self.last_scan_stamp
+        regions: list = []
+        if new_scan:
+            self.last_scan_stamp = scan.stamp
+            self.log.scan(self.name, now, scan)
+            if self.classifier is not None and self.regions is not None:
+                classification = self.classifier.classify(scan, pose)
+                regions = self.regions.update(classification, self.server.camera_seen, now)
+                self.region_count = len(regions)
+        detections = list(self.plugin.detections())
+        for det in detections:
+            self.log.detection(det)
+        self.server.observe(self.name, est, fovs, regions, detections)
+        self.log.pose(self.name, now, pose, self.truth_pose())
+        self._offer_priority(now, pose)
+
+    def _offer_priority(self, now: float, pose: Pose2D) -> None:
+        wpm = self.ctx.waypoints
+        if self.classifier is None or self.ctx.failed or self.finished or not wpm.ready_for_priority(now):
+            return
+        pw = self.server.offer_region(self.name, pose)
+        if pw is None:
+            return
+        if wpm.offer(pw, now):
+            self.log.priority_waypoint(self.name, now, pw.region_id, pw.pose)
+            self.ctx.event(f"priority waypoint for region {pw.region_id}")
+        else:
+            self.server.release_region(self.name, pw.region_id, False)
+
+    # -- behavior tree ----------------------------------------------------------------------------
+    def tick(self, now: float) -> None:
+        if self.finished:
+            return
+        if not self.ctx.failed and self.name not in self.server.healthy_robots():
+            self.ctx.failed, self.ctx.state = True, "failed"      # the server gave up on us (comms lost)
+            self.ctx.last_failure = self.ctx.last_failure or getattr(self.server.robots[self.name], "reason", None)
+        self.tree.tick_once()
+        version = self.server.plan_version(self.name)
+        if version != self.logged_version:
+            self.logged_version = version
+            self.log.plan(self.name, now, self.server.plan_for(self.name))
+        if self.tree.status in (Status.SUCCESS, Status.FAILURE):
+            self.finished = True
+            self.plugin.stop()
+            if not self.ctx.failed:
+                self.ctx.state = "done"
+        if self.ctx.state != self.logged_state:
+            self.logged_state = self.ctx.state
+            self.log.robot_status(self.name, now, self.ctx.state, self.ctx.last_failure if self.ctx.failed else None)
+
+    def status(self) -> dict[str, Any]:
+        """What the live status view shows for this robot."""
+        tip = self.tree.tip()
+        return {"robot": self.name, "state": self.ctx.state, "node": tip.name if tip is not None else "",
+                "path_length": round(self.distance, 2), "waypoint": self.ctx.waypoints.index,
+                "waypoints": len(self.ctx.waypoints.waypoints), "priority": self.ctx.waypoints.priority_count,
+                "regions": self.region_count, "recoveries": self.ctx.recoveries,
+                "failure": str(self.ctx.last_failure) if self.ctx.failed and self.ctx.last_failure else None}
+
+
+def observed_fn(server, setting: str, radius: float, fraction: float):
+    """``observed(pose)``: whether ``fraction`` of the cells within ``radius`` of a waypoint are already seen."""
+    def observed(pose: Pose2D) -> bool:
+        sm = server.search_map
+        layer = np.asarray(sm.camera_seen if setting == "visual_cpp" else sm.lidar_seen, dtype=bool)
+        grid = server.grid
+        r = max(1, int(round(radius / grid.resolution)))
+        rows, cols = grid.world_to_cell(np.array([[pose.x, pose.y]]))
+        r0, c0 = int(np.asarray(rows).ravel()[0]), int(np.asarray(cols).ravel()[0])
+        h, w = layer.shape
+        win = layer[max(r0 - r, 0):min(r0 + r + 1, h), max(c0 - r, 0):min(c0 + r + 1, w)]
+        free = np.asarray(grid.data, dtype=np.int16)[max(r0 - r, 0):min(r0 + r + 1, h),
+                                                     max(c0 - r, 0):min(c0 + r + 1, w)] == 0
+        return bool(free.any() and win[free].mean() >= fraction)
+    return observed

@@ -1,0 +1,273 @@
+"""Tick-by-tick behaviour of the node library: coverage, preemption and resume, rate limit, recovery, cancel."""
+
+from __future__ import annotations
+
+import textwrap
+
+import pytest
+from executive_fakes import FakePlan, FakeRobot, FakeServer
+from py_trees.common import Status
+
+from live_bt.bt.context import RobotContext
+from live_bt.clock import SimClock
+from live_bt.geometry import Pose2D
+from live_bt.mission.tree_spec import build_tree, load_tree_file
+from live_bt.robot import FailureReason, NavStatus
+from live_bt.waypoint_manager import PriorityWaypoint, WaypointManager
+
+WAYPOINTS = [(1, 0, 0), (2, 0, 0), (3, 0, 0)]
+
+
+def make(tmp_path, tree_yaml: str, *, auto=False, interval=10.0, waypoints=WAYPOINTS, speed=1.0):
+    path = tmp_path / "tree.yaml"
+    path.write_text(textwrap.dedent(tree_yaml))
+    clock = SimClock()
+    robot = FakeRobot("r1", clock, auto=auto, speed=speed)
+    server = FakeServer()
+    server.set_plan("r1", waypoints)
+    ctx = RobotContext("r1", robot, clock, WaypointManager(interval), server)
+    root = build_tree(load_tree_file(path), ctx)
+    return root, robot, server, ctx, clock
+
+
+PREEMPT = """
+root:
+  Preempt:
+    children:
+      - Sequence: {memory: false, children: [RegionAvailable, InspectRegion]}
+      - FollowCoverage
+"""
+
+
+def test_follow_coverage_drives_waypoints_in_order_then_succeeds(tmp_path):
+    root, robot, server, ctx, clock = make(tmp_path, "root: FollowCoverage", auto=True)
+    statuses = []
+    for _ in range(100):
+        root.tick_once()
+        statuses.append(root.status)
+        if root.status != Status.RUNNING:
+            break
+        clock.advance(0.1)
+    assert root.status == Status.SUCCESS
+    assert [g.as_tuple() for g in robot.goals] == [(1, 0, 0), (2, 0, 0), (3, 0, 0)]
+    assert statuses.count(Status.RUNNING) >= 25            # 3 m at 1 m/s in 0.1 s ticks
+
+
+def test_preemption_cancels_coverage_visits_priority_and_resumes_same_waypoint(tmp_path):
+    root, robot, server, ctx, clock = make(tmp_path, PREEMPT)
+    root.tick_once()
+    assert root.status == Status.RUNNING and robot.goals == [Pose2D(1, 0, 0)]
+    cover_handle = robot.current
+    assert ctx.waypoints.offer(PriorityWaypoint("reg-7", Pose2D(5, 5, 1.0)), clock.now())
+    root.tick_once()                                      # the interrupt branch takes over
+    assert cover_handle.status is NavStatus.CANCELLED     # coverage's handle cancelled when preempted
+    assert robot.goals[-1] == Pose2D(5, 5, 1.0) and ctx.state == "inspecting"
+    root.tick_once()
+    assert len(robot.handles) == 2                        # still visiting: no new goal each tick
+    robot.current.succeed()
+    root.tick_once()                                      # visit done -> resume the global path at once
+    assert server.released == [("r1", "reg-7", True)]
+    assert robot.goals[-1] == Pose2D(1, 0, 0)             # where it left off, not the next waypoint
+    assert root.status == Status.RUNNING
+    for _ in range(3):
+        robot.current.succeed()
+        root.tick_once()
+    assert root.status == Status.SUCCESS
+    assert [g.x for g in robot.goals] == [1, 5, 1, 2, 3]
+    assert ctx.waypoints.history == [("priority", "reg-7"), ("global", 0), ("global", 1), ("global", 2)]
+
+
+def test_priority_rate_limit_one_per_interval(tmp_path):
+    root, robot, server, ctx, clock = make(tmp_path, PREEMPT, interval=10.0)
+    wpm = ctx.waypoints
+    root.tick_once()
+    accepted = []
+    for step in range(0, 250):                             # 25 s, a priority waypoint offered at every step
+        now = clock.now()
+        if wpm.offer(PriorityWaypoint(f"reg{step}", Pose2D(9, 9)), now):
+            accepted.append(round(now, 3))
+        root.tick_once()
+        if wpm.has_priority and robot.current.goal == Pose2D(9, 9) and robot.current.status is NavStatus.RUNNING:
+            robot.current.succeed()                        # every visit ends at once
+        clock.advance(0.1)
+    assert accepted == [0.0, 10.0, 20.0]
+    assert wpm.priority_count == 3
+
+
+def test_waypoint_manager_offer_refused_while_visiting_and_resume_index():
+    wpm = WaypointManager(min_priority_interval=0.0)
+    wpm.set_path([Pose2D(i, 0) for i in range(4)], version=1)
+    assert wpm.reached() == Pose2D(1, 0)
+    assert wpm.offer(PriorityWaypoint("a", Pose2D(9, 9)), 0.0)
+    assert not wpm.offer(PriorityWaypoint("b", Pose2D(8, 8)), 0.0)   # one at a time
+    assert wpm.current_goal() == Pose2D(9, 9) and wpm.current_global() == Pose2D(1, 0)
+    wpm.priority_done()
+    assert wpm.current_goal() == Pose2D(1, 0)
+
+
+RECOVERY = """
+root:
+  Recovery:
+    number_of_retries: {n}
+    children:
+      - FollowCoverage
+      - RoundRobin:
+          children:
+            - Wait: {{duration: 0.0}}
+"""
+
+
+def test_recovery_robot_fails_twice_then_succeeds(tmp_path):
+    root, robot, server, ctx, clock = make(tmp_path, RECOVERY.format(n=3), auto=True, waypoints=[(1, 0, 0)])
+    robot.fail_next = [FailureReason.STUCK, FailureReason.STUCK]
+    for _ in range(50):
+        root.tick_once()
+        if root.status != Status.RUNNING:
+            break
+        clock.advance(0.1)
+    assert root.status == Status.SUCCESS
+    assert ctx.recoveries == 2
+    assert len(robot.handles) == 3                          # two failed attempts, then the one that succeeded
+    assert [h.status for h in robot.handles] == [NavStatus.FAILED, NavStatus.FAILED, NavStatus.SUCCEEDED]
+
+
+def test_recovery_gives_up_after_number_of_retries(tmp_path):
+    root, robot, server, ctx, clock = make(tmp_path, RECOVERY.format(n=1), auto=True, waypoints=[(1, 0, 0)])
+    robot.fail_next = [FailureReason.STUCK] * 5
+    for _ in range(50):
+        root.tick_once()
+        if root.status != Status.RUNNING:
+            break
+        clock.advance(0.1)
+    assert root.status == Status.FAILURE
+    assert ctx.recoveries == 1 and len(robot.handles) == 2
+    assert ctx.last_failure is FailureReason.STUCK
+
+
+def test_recovery_fails_when_the_recovery_fails(tmp_path):
+    tree = RECOVERY.format(n=5).replace("- Wait: {duration: 0.0}", "- AlwaysFailure")
+    root, robot, server, ctx, clock = make(tmp_path, tree, auto=True, waypoints=[(1, 0, 0)])
+    robot.fail_next = [FailureReason.STUCK]
+    root.tick_once()
+    clock.advance(0.1)
+    root.tick_once()
+    assert root.status == Status.FAILURE and ctx.recoveries == 0
+
+
+def test_round_robin_rotates_recoveries_back_up_wait_replan(tmp_path):
+    tree = """
+    root:
+      Recovery:
+        number_of_retries: 4
+        children:
+          - FollowCoverage
+          - RoundRobin:
+              children:
+                - BackUp: {distance: 0.5}
+                - Wait: {duration: 1.0}
+                - RequestReplan
+    """
+    root, robot, server, ctx, clock = make(tmp_path, tree, waypoints=[(2, 0, 0)])
+    server.replan_plans["r1"] = FakePlan([Pose2D(4, 4)])
+    ran = []
+    root.tick_once()
+    robot.current.fail(FailureReason.STUCK)                 # 1st coverage attempt fails
+    root.tick_once()
+    ran.append(root.tip().name)
+    assert robot.current.goal == Pose2D(-0.5, 0.0, 0.0)     # backing up 0.5 m behind the pose
+    robot.current.succeed()
+    root.tick_once()                                        # back-up done -> coverage retried in the same tick
+    assert robot.current.goal == Pose2D(2, 0, 0)
+    robot.current.fail(FailureReason.STUCK)                 # 2nd attempt fails
+    root.tick_once()
+    ran.append(root.tip().name)
+    clock.advance(1.0)
+    root.tick_once()
+    robot.current.fail(FailureReason.STUCK)                 # 3rd attempt fails
+    root.tick_once()                                        # RequestReplan succeeds at once, coverage restarts
+    ran.append("RequestReplan" if server.replans else "?")
+    assert ran == ["BackUp", "Wait", "RequestReplan"]
+    assert server.replans == [["r1"]] and robot.current.goal == Pose2D(4, 4)
+    robot.current.succeed()
+    root.tick_once()
+    assert root.status == Status.SUCCESS and ctx.recoveries == 3
+
+
+def test_timeout_halts_inspection_and_cancels_its_handle(tmp_path):
+    tree = """
+    root:
+      Preempt:
+        children:
+          - Sequence:
+              memory: false
+              children: [RegionAvailable, {Timeout: {duration: 2.0, child: InspectRegion}}]
+          - FollowCoverage
+    """
+    root, robot, server, ctx, clock = make(tmp_path, tree)
+    assert not ctx.waypoints.offer(PriorityWaypoint("early", Pose2D(7, 7)), 0.0)   # no global path yet: refused
+    root.tick_once()
+    assert ctx.waypoints.offer(PriorityWaypoint("slow", Pose2D(7, 7)), 0.0)
+    root.tick_once()
+    visit = robot.current
+    assert visit.goal == Pose2D(7, 7)
+    for _ in range(25):
+        clock.advance(0.1)
+        root.tick_once()
+    assert visit.status is NavStatus.CANCELLED             # halted by the timeout: cancelled, not left running
+    assert server.released == [("r1", "slow", False)]      # the region goes back to the team
+    assert robot.current.goal == Pose2D(1, 0, 0) and root.status == Status.RUNNING
+
+
+def test_replan_restarts_follow_coverage_on_new_plan(tmp_path):
+    root, robot, server, ctx, clock = make(tmp_path, "root: FollowCoverage")
+    root.tick_once()
+    old = robot.current
+    server.plans["r1"] = FakePlan([Pose2D(-1, -1), Pose2D(-2, -2)])
+    server.versions["r1"] += 1
+    root.tick_once()
+    assert old.status is NavStatus.CANCELLED and robot.current.goal == Pose2D(-1, -1)
+
+
+def test_shipped_tree_reports_failure_of_a_dead_robot(tmp_path):
+    from live_bt.mission.loader import shipped_missions
+
+    tree_file = shipped_missions()["live"].parent / "trees" / "search.yaml"
+    root, robot, server, ctx, clock = make(tmp_path, tree_file.read_text(), auto=True)
+    root.tick_once()
+    clock.advance(0.1)
+    robot.dead = FailureReason.FELL
+    robot.current.fail(FailureReason.FELL)
+    root.tick_once()
+    assert server.failures == [("r1", FailureReason.FELL)]
+    assert ctx.failed and ctx.state == "failed" and root.status == Status.SUCCESS
+    root.tick_once()
+    assert server.failures == [("r1", FailureReason.FELL)]  # reported once
+
+
+def test_shipped_tree_stops_when_all_targets_found(tmp_path):
+    from live_bt.mission.loader import shipped_missions
+
+    tree_file = shipped_missions()["live"].parent / "trees" / "search.yaml"
+    root, robot, server, ctx, clock = make(tmp_path, tree_file.read_text(), auto=True)
+    root.tick_once()
+    handle = robot.current
+    server.finished = True
+    root.tick_once()
+    assert root.status == Status.SUCCESS
+    assert handle.status is NavStatus.CANCELLED            # the search branch was halted by the higher priority
+
+
+@pytest.mark.parametrize("unreachable_skips", [True, False])
+def test_follow_coverage_unreachable_waypoint(tmp_path, unreachable_skips):
+    tree = f"root: {{FollowCoverage: {{skip_unreachable: {str(unreachable_skips).lower()}}}}}"
+    root, robot, server, ctx, clock = make(tmp_path, tree, auto=True)
+    robot.fail_next = [FailureReason.UNREACHABLE]
+    for _ in range(100):
+        root.tick_once()
+        if root.status != Status.RUNNING:
+            break
+        clock.advance(0.1)
+    if unreachable_skips:
+        assert root.status == Status.SUCCESS and [g.x for g in robot.goals] == [1, 2, 3]
+    else:
+        assert root.status == Status.FAILURE and ctx.last_failure is FailureReason.UNREACHABLE
