@@ -13,6 +13,8 @@ from live_bt.clock import SimClock
 from live_bt.geometry import Pose2D
 from live_bt.robot import FailureReason, NavigationHandle, NavStatus, PoseEstimate, RobotModel, RobotPlugin
 
+ORIGIN = Pose2D(0.0, 0.0, 0.0)
+
 
 class FakeHandle(NavigationHandle):
     def __init__(self, goal: Pose2D):
@@ -45,7 +47,7 @@ class FakeHandle(NavigationHandle):
 class FakeRobot(RobotPlugin):
     """Drives in a straight line; ``auto=False`` leaves every handle running until the test ends it."""
 
-    def __init__(self, name: str, clock: SimClock, start: Pose2D = Pose2D(0, 0, 0), speed: float = 1.0,
+    def __init__(self, name: str, clock: SimClock, start: Pose2D = ORIGIN, speed: float = 1.0,
                  auto: bool = True, model: RobotModel | None = None):
         self.name, self.clock, self.model = name, clock, model or RobotModel()
         self.true_pose = start
