@@ -1,0 +1,87 @@
+"""`live-bt bench [--quick] [--seeds N] [--out DIR] [--jobs J]`: run the experiment grid and write the report."""
+
+from __future__ import annotations
+
+import argparse
+import os
+import shlex
+import sys
+import time
+from pathlib import Path
+
+from .harness import SETTINGS, run_bench, run_mission_trial, trial_grid
+from .report import write_report
+
+N_INITIAL_CONDITIONS = 3
+N_TARGET_SETS = 5
+QUICK = {"initial_conditions": [0], "target_sets": [0, 1], "seeds": 1}
+
+
+def _int_list(text: str) -> list[int]:
+    try:
+        return [int(v) for v in text.split(",") if v.strip()]
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected comma-separated integers, got '{text}'") from None
+
+
+def _settings(text: str) -> list[str]:
+    out = [v.strip() for v in text.split(",") if v.strip()]
+    bad = [v for v in out if v not in SETTINGS]
+    if bad:
+        raise argparse.ArgumentTypeError(f"unknown setting(s) {bad}; valid: {', '.join(SETTINGS)}")
+    return out
+
+
+def build_parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(prog="live-bt bench", description=(
+        "The paper's experiment in simulation: settings x 3 initial conditions x 5 target sets x N seeds, "
+        "in parallel, resumable (finished trials are skipped). Writes trials.csv, summary.json, report.md."))
+    p.add_argument("--quick", action="store_true", help="CI-sized run: IC 0, target sets 0 and 1, one seed")
+    p.add_argument("--seeds", type=int, default=None, help="seeds per cell (default 1; --quick: 1)")
+    p.add_argument("--seed-base", type=int, default=0, help="first seed (default 0)")
+    p.add_argument("--out", default="runs/bench", help="output directory (default runs/bench)")
+    p.add_argument("--jobs", type=int, default=None, help="worker processes (default: min(2, cores))")
+    p.add_argument("--settings", type=_settings, default=list(SETTINGS), help="comma list of settings")
+    p.add_argument("--initial-conditions", type=_int_list, default=None, help="comma list of IC indices")
+    p.add_argument("--target-sets", type=_int_list, default=None, help="comma list of target-set indices")
+    p.add_argument("--report-only", action="store_true", help="do not run trials; rebuild the report")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    return p
+
+
+def main(argv: list[str] | None = None, trial_fn=run_mission_trial) -> int:
+    args = build_parser().parse_args(argv)
+    ics = args.initial_conditions or (QUICK["initial_conditions"] if args.quick else
+                                      list(range(N_INITIAL_CONDITIONS)))
+    sets = args.target_sets or (QUICK["target_sets"] if args.quick else list(range(N_TARGET_SETS)))
+    n_seeds = args.seeds if args.seeds is not None else 1
+    if n_seeds < 1:
+        print("live-bt bench: --seeds must be >= 1", file=sys.stderr)
+        return 2
+    jobs = args.jobs or max(1, min(2, os.cpu_count() or 1))
+    trials = trial_grid(args.settings, ics, sets, range(args.seed_base, args.seed_base + n_seeds))
+    out = Path(args.out)
+    command = "live-bt bench " + " ".join(shlex.quote(a) for a in (argv if argv is not None else sys.argv[1:]))
+    t0 = time.perf_counter()
+    res = run_bench(out, trials, trial_fn, jobs=jobs, progress=not args.no_progress and not args.report_only,
+                    run_missing=not args.report_only)
+    elapsed = time.perf_counter() - t0
+    summary = write_report(out, res["results"], command,
+                           extra={"command": command, "elapsed_s": round(elapsed, 1), "jobs": jobs,
+                                  "errors": res["errors"], "ran": res["ran"], "resumed": res["skipped"]})
+    print(f"bench: {len(res['results'])}/{len(trials)} trials complete ({res['ran']} run, {res['skipped']} resumed, "
+          f"{len(res['errors'])} errors) in {elapsed:.0f} s with {jobs} jobs")
+    for s, v in summary["settings"].items():
+        print(f"  {s:13s} success {v['successes']}/{v['trials']}  objects found {v['objects_found']}/{v['objects']}"
+              f"  mean team path {v['table_i']['all']['total'] or 0:.1f} m")
+    print(f"report: {out / 'report.md'}")
+    if res["errors"]:
+        first = next(iter(res["errors"]))
+        print(f"first error ({first}), see {out / 'trials' / first / 'error.txt'}:", file=sys.stderr)
+        print(res["errors"][first].strip().splitlines()[-1], file=sys.stderr)
+        return 1
+    return 0
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

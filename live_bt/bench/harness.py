@@ -1,0 +1,229 @@
+"""Running the bench: the trial grid, parallel workers, resumption, trials.csv and summary.json.
+
+Each trial runs in its own directory ``trials/<setting>/ic<k>_ts<k>_s<seed>/``; a trial whose directory
+is marked complete (live_bt.results.atomic) is skipped, so an interrupted bench resumes where it
+stopped. The trial function is injectable: the default runs the executive's ``run_mission`` with only
+the setting's mission file, the seed, the initial condition and the target set.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import multiprocessing as mp
+import os
+import sys
+import time
+import traceback
+from collections.abc import Callable, Iterable
+from dataclasses import asdict, dataclass
+from pathlib import Path
+from typing import Any
+
+from ..results.atomic import is_complete, mark_complete, write_json, write_text
+
+SETTINGS = ("lidar_cpp", "visual_cpp", "live", "live_realloc")
+RESULT_FILE = "result.json"
+BASE_COLUMNS = ["setting", "initial_condition", "target_set", "seed", "success", "failure_mode",
+                "path_length_total"]
+
+TrialFn = Callable[["Trial", Path], dict]
+
+
+@dataclass(frozen=True)
+class Trial:
+    """One cell of the grid: setting (= shipped mission name), initial condition, target set, seed."""
+
+    setting: str
+    initial_condition: int
+    target_set: int
+    seed: int
+
+    @property
+    def key(self) -> str:
+        return f"{self.setting}/ic{self.initial_condition}_ts{self.target_set}_s{self.seed}"
+
+
+def trial_grid(settings: Iterable[str], initial_conditions: Iterable[int], target_sets: Iterable[int],
+               seeds: Iterable[int]) -> list[Trial]:
+    """Every combination, seeds outermost so a partial bench still covers every setting evenly."""
+    return [Trial(s, ic, ts, seed) for seed in seeds for ic in initial_conditions for ts in target_sets
+            for s in settings]
+
+
+def run_mission_trial(trial: Trial, trial_dir: Path) -> dict:
+    """The default trial: the executive's run_mission on the setting's shipped mission."""
+    from ..runner import run_mission
+
+    return run_mission(trial.setting, seed=trial.seed, initial_condition=trial.initial_condition,
+                       targets=trial.target_set, out_dir=trial_dir)
+
+
+def _load_result(trial_dir: Path) -> dict | None:
+    import json
+
+    p = trial_dir / RESULT_FILE
+    if not (is_complete(trial_dir) and p.is_file()):
+        return None
+    try:
+        return json.loads(p.read_text())
+    except (OSError, ValueError):
+        return None
+
+
+def _work(args: tuple[TrialFn, Trial, str]) -> tuple[Trial, dict | None, str | None, float]:
+    """Worker body: run one trial, make sure its result is written and the directory marked complete."""
+    fn, trial, trial_dir = args
+    d = Path(trial_dir)
+    d.mkdir(parents=True, exist_ok=True)
+    t0 = time.perf_counter()
+    try:
+        result = dict(fn(trial, d) or {})
+        for k, v in asdict(trial).items():
+            result.setdefault(k, v)
+        result["wall_time"] = round(time.perf_counter() - t0, 3)
+        result["trial"] = trial.key
+        write_json(d / RESULT_FILE, result)
+        mark_complete(d)
+        return trial, result, None, time.perf_counter() - t0
+    except Exception:  # a crashed trial is reported and left incomplete (re-run on resume)
+        err = traceback.format_exc()
+        write_text(d / "error.txt", err)
+        return trial, None, err, time.perf_counter() - t0
+
+
+class Progress:
+    """A one-line progress bar on a TTY, short lines otherwise."""
+
+    def __init__(self, total: int, skipped: int, stream=None, width: int = 30):
+        self.total, self.done, self.skipped = total, skipped, skipped
+        self.failed = 0
+        self.stream = stream or sys.stderr
+        self.width = width
+        self.t0 = time.perf_counter()
+        self.tty = hasattr(self.stream, "isatty") and self.stream.isatty()
+        self.show("")
+
+    def show(self, last: str) -> None:
+        frac = self.done / self.total if self.total else 1.0
+        bar = "#" * int(round(frac * self.width))
+        el = time.perf_counter() - self.t0
+        ran = self.done - self.skipped
+        eta = el / ran * (self.total - self.done) if ran else float("nan")
+        line = (f"[{bar:<{self.width}}] {self.done}/{self.total} trials ({self.skipped} resumed, {self.failed} "
+                f"errors) {el:5.0f}s elapsed, eta {eta:5.0f}s {last}")
+        if self.tty:
+            self.stream.write("\r" + line[:160].ljust(160))
+        else:
+            self.stream.write(line + "\n")
+        self.stream.flush()
+
+    def step(self, trial: Trial, ok: bool, outcome: str) -> None:
+        self.done += 1
+        self.failed += 0 if ok else 1
+        self.show(f"{trial.key}: {outcome}")
+
+    def close(self) -> None:
+        if self.tty:
+            self.stream.write("\n")
+            self.stream.flush()
+
+
+def run_bench(out_dir: str | os.PathLike, trials: list[Trial], trial_fn: TrialFn = run_mission_trial,
+              jobs: int = 1, progress: bool = True, stream=None, run_missing: bool = True) -> dict:
+    """Run every trial not yet complete under ``out_dir`` (``jobs`` processes), then write trials.csv
+    from all complete trials. Returns {"results", "ran", "skipped", "missing", "errors"}.
+
+    With ``run_missing`` False nothing is run (rebuild the CSV from what is there)."""
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    results: dict[str, dict] = {}
+    todo: list[Trial] = []
+    for tr in trials:
+        prev = _load_result(out / "trials" / tr.key)
+        if prev is not None:
+            results[tr.key] = prev
+        else:
+            todo.append(tr)
+    resumed = len(results)
+    missing = [] if run_missing else [t.key for t in todo]
+    if not run_missing:
+        todo = []
+    bar = Progress(len(trials), len(results), stream) if progress else None
+    errors: dict[str, str] = {}
+    args = [(trial_fn, tr, str(out / "trials" / tr.key)) for tr in todo]
+
+    def consume(item):
+        trial, result, err, _dt = item
+        if result is not None:
+            results[trial.key] = result
+            outcome = "success" if result.get("success") else str(result.get("failure_mode"))
+        else:
+            errors[trial.key] = err or "error"
+            outcome = "ERROR: " + (err or "").strip().splitlines()[-1][:80] if err else "ERROR"
+        if bar:
+            bar.step(trial, result is not None, outcome)
+
+    if jobs <= 1 or len(args) <= 1:
+        for a in args:
+            consume(_work(a))
+    else:
+        ctx = mp.get_context("fork") if "fork" in mp.get_all_start_methods() else mp.get_context()
+        with ctx.Pool(processes=jobs, maxtasksperchild=4) as pool:
+            for item in pool.imap_unordered(_work, args):
+                consume(item)
+    if bar:
+        bar.close()
+    ordered = [results[t.key] for t in trials if t.key in results]
+    write_trials_csv(out / "trials.csv", ordered)
+    return {"results": ordered, "ran": len(todo) - len(errors), "skipped": resumed,
+            "missing": missing, "errors": errors}
+
+
+def robot_names(results: list[dict]) -> list[str]:
+    names: list[str] = []
+    for r in results:
+        for n in (r.get("robots") or {}):
+            if n not in names:
+                names.append(n)
+    return names
+
+
+def trial_row(r: dict, robots: list[str]) -> dict[str, Any]:
+    """One trials.csv row of a result mapping."""
+    targets = r.get("targets") or []
+    row = {k: r.get(k) for k in BASE_COLUMNS}
+    row["success"] = int(bool(r.get("success")))
+    row["failure_mode"] = r.get("failure_mode") or ""
+    for n in robots:
+        rob = (r.get("robots") or {}).get(n) or {}
+        row[f"path_length_{n}"] = rob.get("path_length")
+    for n in robots:
+        rob = (r.get("robots") or {}).get(n) or {}
+        row[f"time_{n}"] = rob.get("time")
+        row[f"failure_{n}"] = rob.get("failure") or ""
+    row["targets_found"] = sum(1 for t in targets if t.get("found"))
+    row["targets_total"] = len(targets)
+    row["targets"] = ";".join(f"{t.get('name')}:{t.get('difficulty')}:{int(bool(t.get('found')))}" for t in targets)
+    row["priority_waypoints_used"] = r.get("priority_waypoints_used", len(r.get("priority_waypoints") or []))
+    row["oracle_length"] = r.get("oracle_length")
+    ol, pl = r.get("oracle_length"), r.get("path_length_total")
+    row["path_over_oracle"] = round(pl / ol, 4) if ol and pl is not None else None
+    row["end_time"] = r.get("end_time")
+    row["end_reason"] = r.get("end_reason")
+    row["wall_time"] = r.get("wall_time")
+    return row
+
+
+def write_trials_csv(path: Path, results: list[dict]) -> Path:
+    """trials.csv: one row per trial, the base columns first, one path-length column per robot."""
+    robots = robot_names(results)
+    rows = [trial_row(r, robots) for r in results]
+    columns = list(rows[0]) if rows else BASE_COLUMNS + [f"path_length_{n}" for n in robots]
+    buf = io.StringIO()
+    w = csv.DictWriter(buf, fieldnames=columns, lineterminator="\n")
+    w.writeheader()
+    for row in rows:
+        w.writerow({k: ("" if v is None else v) for k, v in row.items()})
+    write_text(path, buf.getvalue())
+    return path
