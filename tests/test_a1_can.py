@@ -336,3 +336,26 @@ def test_model_speed_above_ceiling_is_refused():
     fast = RobotModel(kind="a1", max_linear_speed=5.0)
     with pytest.raises(ValueError, match="max_vx"):
         load_plugin("a1")("a1", fast, {"can": {"channel": channel()}}, PluginContext(clock=SimClock()))
+
+
+def test_wall_clock_runs_control_loop_and_emulator_in_threads():
+    import time
+
+    from live_bt.clock import WallClock
+
+    clock = WallClock()
+    ch = channel()
+    robot = load_plugin("a1")("a1", A1_MODEL, {"can": {"channel": ch}, "emulator": True, "start": [0, 0, 0]},
+                              PluginContext(clock=clock))
+    try:
+        assert robot.driver.threaded
+        h = robot.navigate(Pose2D(0.5, 0.0, 0.0))
+        deadline = time.monotonic() + 30.0  # generous: a loaded machine only makes it slower
+        while not h.status.done and time.monotonic() < deadline:
+            time.sleep(0.05)
+        assert h.status is NavStatus.SUCCEEDED
+        assert robot.pose().pose.distance_to(Pose2D(0.5, 0.0)) <= 0.15
+        assert robot.driver.errors == 0
+    finally:
+        robot.close()
+    assert not robot.driver._thread.is_alive()

@@ -76,7 +76,7 @@ class CanBaseAdapter(BaseAdapter):
             if decoded is not None:
                 self._take(decoded[0], decoded[1], now)
         if now >= self._next_heartbeat:
-            self._send(self.codec.encode("A1_HostHeartbeat", {"counter": self._hb_counter}))
+            self._send(self.codec.encode("A1_HostHeartbeat", {"counter": self._hb_counter}, clamp=True))
             self._hb_counter = (self._hb_counter + 1) % 256
             self._next_heartbeat = now + self.config.heartbeat_period
 
@@ -97,7 +97,7 @@ class CanBaseAdapter(BaseAdapter):
         vx, vy, wz = (min(max(float(v), -lim), lim) if math.isfinite(v) else 0.0
                       for v, lim in ((vx, sig["vx"]), (vy, sig["vy"]), (wz, sig["wz"])))
         msg = self.codec.encode("A1_VelocityCmd", {"vx": vx, "vy": vy, "wz": wz, "counter": self._cmd_counter,
-                                                   "estop": int(bool(estop))})
+                                                   "estop": int(bool(estop))}, clamp=True)
         self._cmd_counter = (self._cmd_counter + 1) % 256
         self._send(msg)
 

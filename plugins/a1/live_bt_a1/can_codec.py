@@ -33,15 +33,21 @@ class FrameCodec:
     def __init__(self, dbc_path: str | Path = DBC_PATH):
         self.db = cantools.database.load_file(str(dbc_path))
         self._by_id = {m.frame_id: m for m in self.db.messages}
+        self._ranges = {m.name: {s.name: (s.minimum, s.maximum) for s in m.signals} for m in self.db.messages}
         self.malformed: Counter[str] = Counter({k: 0 for k in MALFORMED_KINDS})
         self.received: Counter[str] = Counter()
 
     def message(self, name: str):
         return self.db.get_message_by_name(name)
 
-    def encode(self, name: str, signals: dict[str, Any]) -> can.Message:
-        """A frame for message ``name``; values outside the DBC ranges raise (cantools strict encoding)."""
+    def encode(self, name: str, signals: dict[str, Any], clamp: bool = False) -> can.Message:
+        """A frame for message ``name``. Values outside the DBC ranges raise (cantools strict encoding), or
+        with ``clamp`` are saturated to the range first (and encoded without the slower strict check)."""
         m = self.db.get_message_by_name(name)
+        if clamp:
+            ranges = self._ranges[name]
+            signals = {k: min(max(v, ranges[k][0]), ranges[k][1]) for k, v in signals.items()}
+            return can.Message(arbitration_id=m.frame_id, data=m.encode(signals, strict=False), is_extended_id=False)
         return can.Message(arbitration_id=m.frame_id, data=m.encode(signals), is_extended_id=False)
 
     def decode(self, msg: can.Message | None) -> tuple[str, dict[str, float]] | None:

@@ -178,16 +178,15 @@ class A1BaseEmulator:
         c = self.config
         out = []
         if not self.silent_odometry and self._due("odom", c.odom_rate, now):
-            out.append(self.codec.encode("A1_OdomPose", {"x": self.x, "y": self.y, "yaw": max(-3.1416, min(
-                3.1416, self.yaw))}))
+            out.append(self.codec.encode("A1_OdomPose", {"x": self.x, "y": self.y, "yaw": self.yaw}, clamp=True))
             out.append(self.codec.encode("A1_OdomTwist", {"vx": self.vx, "vy": self.vy, "wz": self.wz,
-                                                          "seq": self._seq}))
+                                                          "seq": self._seq}, clamp=True))
             self._seq = (self._seq + 1) % 256
         if self._due("status", c.status_rate, now):
             out.append(self.codec.encode("A1_Status", {"mode": self.codec.mode_value(self.mode),
                                                        "faults": self.faults, "battery": c.battery}))
         if not self.silent_heartbeat and self._due("heartbeat", c.heartbeat_rate, now):
-            out.append(self.codec.encode("A1_BaseHeartbeat", {"counter": self._hb}))
+            out.append(self.codec.encode("A1_BaseHeartbeat", {"counter": self._hb}, clamp=True))
             self._hb = (self._hb + 1) % 256
         for msg in out:
             try:
