@@ -47,7 +47,7 @@ def cast_rays_reference(segments, x: float, y: float, angles, range_min: float =
     ax, ay = seg[:, 0][None, :] - x, seg[:, 1][None, :] - y
     ex, ey = (seg[:, 2] - seg[:, 0])[None, :], (seg[:, 3] - seg[:, 1])[None, :]
     den = dx * ey - dy * ex
-    with np.errstate(divide="ignore", invalid="ignore"):
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
         t = (ax * ey - ay * ex) / den
         u = (ax * dy - ay * dx) / den
     ok = (np.abs(den) > 1e-12) & (u >= 0) & (u <= 1) & (t >= range_min) & (t <= range_max)
@@ -137,7 +137,7 @@ def _cast_one(seg, x, y, angles, rmin, rmax, out_r, out_i):
             continue  # wholly inside range_min
         cr = ax * by - ay * bx
         dot = ax * bx + ay * by
-        if dot < 0.0 and cr * cr <= 1e-18 * (ax * ax + ay * ay) * (bx * bx + by * by):
+        if dot <= 0.0 and cr * cr <= 1e-18 * (ax * ax + ay * ay) * (bx * bx + by * by):
             _test_range(0, n, k, ax, ay, ex, ey, dxs, dys, rmin, rmax, best_t, best_i)  # pose on the segment
             continue
         a0 = math.atan2(ay, ax)
