@@ -267,3 +267,42 @@ def test_failure_mode_rules():
     # other terminal reasons by robot kind
     assert fm.robot_failure_mode("stuck", "a1") == fm.A1_LOCOMOTION_FAILURE
     assert fm.robot_failure_mode("comms_lost", "hsr") == fm.HSR_NAVIGATION_FAILURE
+
+
+def test_build_result_reads_the_simulator_truth():
+    """Path length from the simulator's true distance; Object Detection Failure from its frame records."""
+    log, det = sample_log()
+
+    @dataclass
+    class Frame:
+        stamp: float
+        robot: str
+        target: str
+        detected: bool
+
+    class Truth:
+        frames = [Frame(1.0, "a1", "t1", True), Frame(2.0, "a1", "t2", False)]
+
+        def distance(self, name):
+            return {"a1": 4.25}[name]
+
+    class Server:
+        config = None
+        robots = {"a1": None}
+        failures = [("a1", "bumped", 3.5)]
+        replans = []
+
+        def found_targets(self):
+            return {"t1": det}
+
+    r = build_result(setting="lidar_cpp", seed=0, world=World(), initial_condition=0, target_set=0,
+                     targets=["t1", "t2"], run_log=log, server=Server(), truth=Truth(), kinds={"a1": "hsr"})
+    assert r["robots"]["a1"]["path_length"] == pytest.approx(4.25)
+    assert r["seen_undetected"] == ["t2"]
+    # the bump ended the trial before anyone could re-look: the robot failure is the mode
+    assert r["failure_mode"] == fm.HSR_NAVIGATION_FAILURE and r["robots"]["a1"]["failure"] == "bumped"
+    Truth.frames = [Frame(1.0, "a1", "t1", True)]
+    Server.failures = []
+    r = build_result(setting="lidar_cpp", seed=0, world=World(), initial_condition=0, target_set=0,
+                     targets=["t1", "t2"], run_log=log, server=Server(), truth=Truth())
+    assert r["failure_mode"] == fm.PATH_FAILURE and r["missed"] == ["t2"]

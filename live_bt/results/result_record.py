@@ -51,7 +51,7 @@ def build_result(*, setting: str, seed: int, world: Any, initial_condition: int,
         status = run_log.final_status(name)
         robots[name] = {
             "kind": kinds.get(name),
-            "path_length": round(run_log.path_length(name, truth=True), 4),
+            "path_length": round(_true_distance(truth, name, run_log), 4),
             "path_length_estimate": round(run_log.path_length(name, truth=False), 4),
             "time": round(run_log.active_time(name), 3),
             "status": status["status"] if status else None,
@@ -110,6 +110,17 @@ def visibility_from_truth(truth: Any) -> Any:
         if v is not None:
             return v
     return None
+
+
+def _true_distance(truth: Any, name: str, run_log: RunLog) -> float:
+    """Distance the robot really travelled: the simulator's integral when it has one, else the logged poses."""
+    fn = getattr(truth, "distance", None)
+    if callable(fn):
+        try:
+            return float(fn(name))
+        except (KeyError, ValueError, TypeError):
+            pass
+    return run_log.path_length(name, truth=True)
 
 
 def _failures_from_log(run_log: RunLog, kinds: Mapping[str, str]) -> list[dict]:
