@@ -22,7 +22,7 @@ from dataclasses import dataclass, field, fields
 from typing import Any
 
 import numpy as np
-from scipy.spatial import cKDTree
+from numba import njit
 
 from .errors import InputError
 from .feature_classifier import LTF, STF, Classification
@@ -108,12 +108,27 @@ def pool_points(points: np.ndarray, radius: float) -> tuple[np.ndarray, np.ndarr
     """Pooling operator: one centroid per ``radius``-sized grid cell, and how many points it stands for."""
     if len(points) == 0:
         return np.zeros((0, 2)), np.zeros(0, dtype=np.int64)
-    keys = np.floor(points / radius).astype(np.int64)
-    _, inverse, counts = np.unique(keys, axis=0, return_inverse=True, return_counts=True)
-    inverse = inverse.ravel()
+    cells = np.floor(points / radius).astype(np.int64)
+    keys = (cells[:, 0] << 32) + (cells[:, 1] & 0xFFFFFFFF)  # one int64 per cell
+    _, inverse, counts = np.unique(keys, return_inverse=True, return_counts=True)
     sums = np.zeros((len(counts), 2))
     np.add.at(sums, inverse, points)
     return sums / counts[:, None], counts
+
+
+@njit(cache=True)
+def _any_within(queries: np.ndarray, points: np.ndarray, radius: float) -> np.ndarray:
+    """Whether each query point has some point within ``radius`` (brute force with early exit)."""
+    out = np.zeros(queries.shape[0], dtype=np.bool_)
+    r2 = radius * radius
+    for i in range(queries.shape[0]):
+        qx, qy = queries[i, 0], queries[i, 1]
+        for j in range(points.shape[0]):
+            dx, dy = points[j, 0] - qx, points[j, 1] - qy
+            if dx * dx + dy * dy <= r2:
+                out[i] = True
+                break
+    return out
 
 
 class InspectionRegions:
@@ -185,8 +200,7 @@ class InspectionRegions:
             if p.use_expected and expected is not None:
                 ltf = np.vstack([ltf, expected[np.isfinite(expected[:, 0])]])
             if len(ltf):
-                d, _ = cKDTree(ltf).query(pooled, k=1, distance_upper_bound=p.ltf_distance)
-                keep = ~np.isfinite(d)
+                keep = ~_any_within(np.ascontiguousarray(pooled), np.ascontiguousarray(ltf), p.ltf_distance)
                 pooled, counts = pooled[keep], counts[keep]
         if len(pooled) and camera_seen_fn is not None:
             keep = ~np.asarray(camera_seen_fn(pooled), dtype=bool)

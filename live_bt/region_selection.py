@@ -18,6 +18,7 @@ import numpy as np
 from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import dijkstra
 
+from .errors import InputError
 from .geometry import Pose2D
 
 
@@ -80,9 +81,8 @@ def _params(params: ViewpointParams | None, overrides: dict) -> ViewpointParams:
     params = params or ViewpointParams()
     if overrides:
         known = set(ViewpointParams.__dataclass_fields__)
-        unknown = sorted(set(overrides) - known)
-        if unknown:
-            raise TypeError(f"unknown viewpoint parameter(s) {unknown}; valid: {sorted(known)}")
+        for key in sorted(set(overrides) - known):
+            raise InputError(f"unknown viewpoint parameter; valid: {sorted(known)}", key=key)
         params = ViewpointParams(**{**params.__dict__, **overrides})
     return params
 

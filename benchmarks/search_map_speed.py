@@ -1,0 +1,76 @@
+"""Search-map speed: one FoV update (lidar rectangle, camera triangle) and the entropy, medians.
+
+On the shipped 20 m x 30 m apartment at 0.05 m (about 240,000 cells), FoVs at random free poses,
+line of sight clipped by the apartment's static segments. Goal: 1 ms per update and per entropy.
+Usage: python benchmarks/search_map_speed.py [--n 400] [--seed 0]
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import statistics
+import time
+
+import numpy as np
+
+from live_bt.fov import camera_triangle, lidar_rectangle
+from live_bt.geometry import Pose2D
+from live_bt.robot import CameraModel, LidarModel
+from live_bt.search_map import SearchMap
+from live_bt.world import load_world, shipped_world
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--n", type=int, default=400, help="timed updates per FoV kind")
+    ap.add_argument("--seed", type=int, default=0)
+    args = ap.parse_args()
+    world = load_world(shipped_world("apartment"))
+    grid = world.static_grid(0.05)
+    lidar, camera = LidarModel(), CameraModel()
+    rng = np.random.default_rng(args.seed)
+    free = np.argwhere(grid.data == 0)
+
+    def random_pose() -> Pose2D:
+        r, c = free[rng.integers(len(free))]
+        return Pose2D(grid.origin.x + (c + 0.5) * grid.resolution, grid.origin.y + (r + 0.5) * grid.resolution,
+                      rng.uniform(-math.pi, math.pi))
+
+    sm = SearchMap(grid, los_segments=world.map)
+    sm.update(lidar_rectangle(random_pose(), lidar.costmap_half_width, lidar.costmap_forward))  # compile
+    sm.update(camera_triangle(random_pose(), camera.hfov, camera.max_range))
+    sm.entropy_exact()
+    print(f"map {world.name}: {grid.data.shape[1]} x {grid.data.shape[0]} cells = {grid.data.size} at "
+          f"{grid.resolution} m, {len(world.map.segments)} LOS segments")
+    results = {}
+    for kind in ("lidar", "camera"):
+        times, cells = [], []
+        for _ in range(args.n):
+            pose = random_pose()
+            fov = (lidar_rectangle(pose, lidar.costmap_half_width, lidar.costmap_forward) if kind == "lidar"
+                   else camera_triangle(pose, camera.hfov, camera.max_range))
+            t0 = time.perf_counter()
+            cells.append(sm.update(fov))
+            times.append(time.perf_counter() - t0)
+        results[kind] = statistics.median(times) * 1e3
+        print(f"{kind} FoV update: median {results[kind]:.3f} ms, p90 {np.percentile(times, 90) * 1e3:.3f} ms, "
+              f"median {int(statistics.median(cells))} cells seen")
+    ent = []
+    for _ in range(args.n):
+        t0 = time.perf_counter()
+        sm.entropy()
+        ent.append(time.perf_counter() - t0)
+    full = []
+    for _ in range(50):
+        t0 = time.perf_counter()
+        sm.entropy_exact()
+        full.append(time.perf_counter() - t0)
+    print(f"entropy (incremental): median {statistics.median(ent) * 1e3:.4f} ms; recomputed over all cells: "
+          f"median {statistics.median(full) * 1e3:.3f} ms; |difference| "
+          f"{abs(sm.entropy() - sm.entropy_exact()):.2e} nats")
+    print(f"search_map_fov_update: {max(results.values()):.3f} ms")
+
+
+if __name__ == "__main__":
+    main()
