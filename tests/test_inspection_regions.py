@@ -49,7 +49,7 @@ def test_a_region_appears_at_the_box_and_goes_away_once_a_camera_sees_it():
     rng = np.random.default_rng(11)
     world = np.vstack([ROOM, box(*BOX_XY, yaw=0.3)])
     sm = SearchMap(rasterize(ROOM, 0.05), los_segments=ROOM)
-    regions = InspectionRegions(id_prefix="hsr:")
+    regions = InspectionRegions(id_prefix="robot_1:")
     drive(world, ROOM, POSES[:1], rng, regions, sm)
     assert regions.offered() == []                   # one scan: the box is DF
     drive(world, ROOM, POSES[1:], rng, regions, sm, t0=0.5)
@@ -57,7 +57,7 @@ def test_a_region_appears_at_the_box_and_goes_away_once_a_camera_sees_it():
     assert len(offered) >= 1
     for r in offered:
         assert math.hypot(r.x - BOX_XY[0], r.y - BOX_XY[1]) < 0.6
-        assert r.id.startswith("hsr:") and r.state == "open" and r.support >= 3
+        assert r.id.startswith("robot_1:") and r.state == "open" and r.support >= 3
         assert r.first_seen >= 0.5 and r.last_seen <= 2.0
     # a camera looks at the box from 2 m: its cells become camera-seen and the region is inspected
     sm.update(camera_triangle(Pose2D(4.5, 4.0, 0.0), math.radians(58), 4.0))
