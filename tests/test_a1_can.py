@@ -359,3 +359,52 @@ def test_wall_clock_runs_control_loop_and_emulator_in_threads():
     finally:
         robot.close()
     assert not robot.driver._thread.is_alive()
+
+
+class ICWorld(WallWorld):
+    initial_conditions = [{"a1": Pose2D(1.0, 1.0, 0.0)}, {"a1": Pose2D(1.5, 5.0, -math.pi / 2)}]
+
+
+def test_start_pose_from_the_runs_initial_condition_and_private_default_channels():
+    clock = SimClock()
+    ctx = PluginContext(clock=clock, world=ICWorld(), options={"initial_condition": 1})
+    make = load_plugin("a1")
+    a, b = make("a1", A1_MODEL, {}, ctx), make("a1", A1_MODEL, {}, ctx)
+    try:
+        assert a.emulator is not None, "on the virtual interface the emulated base starts by default"
+        assert a.params.can["channel"] != b.params.can["channel"]
+        h = a.navigate(Pose2D(1.5, 4.0, -math.pi / 2))
+        for _ in range(1000):
+            clock.advance(DT)
+            if h.status.done:
+                break
+        assert h.status is NavStatus.SUCCEEDED
+        # b never moved: it did not hear a's commands, and a's odometry did not reach b
+        assert (b.emulator.x, b.emulator.y) == (0.0, 0.0)
+        assert b.pose().pose.distance_to(Pose2D(1.5, 5.0)) < 1e-6
+        assert a.emulator.y == pytest.approx(0.0, abs=0.1) and a.emulator.x == pytest.approx(1.0, abs=0.15)
+    finally:
+        a.close()
+        b.close()
+
+
+def test_no_base_on_the_bus_means_no_pose_no_motion_and_comms_lost():
+    clock = SimClock()
+    robot = load_plugin("a1")("a1", A1_MODEL, {"emulator": False, "comms_lost_timeout": 1.0},
+                              PluginContext(clock=clock))
+    try:
+        assert robot.emulator is None
+        h = robot.navigate(Pose2D(3.0, 0.0, 0.0))
+        for _ in range(50):
+            clock.advance(DT)
+        assert robot.pose() is None and robot.last_command == (0.0, 0.0, 0.0) and h.status is NavStatus.RUNNING
+        for _ in range(100):
+            clock.advance(DT)
+        assert h.status is NavStatus.FAILED and h.reason is FailureReason.COMMS_LOST
+    finally:
+        robot.close()
+
+
+def test_hardware_interface_needs_a_channel():
+    with pytest.raises(ValueError, match="channel"):
+        CanConfig.from_dict({"interface": "socketcan"})

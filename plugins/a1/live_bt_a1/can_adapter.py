@@ -18,7 +18,7 @@ class CanConfig:
     """python-can ``interface`` and ``channel`` (plus ``bus_options`` passed to can.Bus), DBC file, timings."""
 
     interface: str = "virtual"
-    channel: str | int = "a1"
+    channel: str | int | None = None   # required except on 'virtual' (default there: "a1")
     bitrate: int | None = None
     bus_options: dict[str, Any] = field(default_factory=dict)
     dbc: str | None = None
@@ -31,6 +31,10 @@ class CanConfig:
         positive("can", "heartbeat_timeout", self.heartbeat_timeout, ceiling=2.0)
         if not isinstance(self.interface, str):
             raise ValueError(f"A1 'can.interface' must be a string, got {self.interface!r}")
+        if self.channel is None:
+            if self.interface != "virtual":
+                raise ValueError(f"A1 'can.channel' is required for interface {self.interface!r} (e.g. can0)")
+            self.channel = "a1"
         if not isinstance(self.bus_options, dict):
             raise ValueError("A1 'can.bus_options' must be a mapping")
         if self.heartbeat_period >= self.heartbeat_timeout:

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import math
 import threading
+import uuid
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -39,11 +40,13 @@ from .safety import STALE_TIMEOUT_CEILING, SafetyLayer, SafetyLimits
 class A1Params:
     """The plugin's ``params`` mapping in the mission YAML (unknown keys are refused)."""
 
-    start: Any = (0.0, 0.0, 0.0)          # map pose where the base's odometry frame starts: [x, y, yaw]
+    start: Any = None                     # map pose where the base's odometry frame starts: [x, y, yaw];
+    #                                       default: the robot's pose in the run's initial condition, else 0, 0, 0
     adapter: str = "can"                  # "can" (python-can, a1_base.dbc) or "ros2" (cmd_vel / odom)
     can: dict[str, Any] = field(default_factory=dict)      # CanConfig: interface, channel, bitrate, ...
     ros2: dict[str, Any] = field(default_factory=dict)     # Ros2Config: cmd_vel, odom topics, ...
-    emulator: Any = None                  # true or a mapping (EmulatorConfig): run an emulated base on the bus
+    emulator: Any = None                  # true or a mapping (EmulatorConfig): run an emulated base on the bus;
+    #                                       default: only on python-can's in-process 'virtual' interface
     carrot: dict[str, Any] = field(default_factory=dict)   # CarrotParams overrides (limits default to the model)
     stale_timeout: float = 0.25           # s: odometry older than this -> zero command (ceiling 1 s)
     control_rate: float = 20.0            # Hz of the control loop on the mission clock
@@ -55,13 +58,15 @@ class A1Params:
     def __post_init__(self):
         if self.adapter not in ADAPTERS:
             raise ValueError(f"A1 'adapter' must be one of {list(ADAPTERS)}, got {self.adapter!r}")
-        start = self.start
-        if isinstance(start, Pose2D):
-            start = start.as_tuple()
-        if not isinstance(start, (list, tuple)) or len(start) not in (2, 3) or not all(
-                isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) for v in start):
-            raise ValueError(f"A1 'start' must be [x, y] or [x, y, yaw] in metres/radians, got {self.start!r}")
-        self.start = Pose2D(*map(float, start))
+        if self.start is not None:
+            start = self.start.as_tuple() if isinstance(self.start, Pose2D) else self.start
+            if not isinstance(start, (list, tuple)) or len(start) not in (2, 3) or not all(
+                    isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) for v in start):
+                raise ValueError(f"A1 'start' must be [x, y] or [x, y, yaw] in metres/radians, got {self.start!r}")
+            self.start = Pose2D(*map(float, start))
+        for key in ("can", "ros2", "carrot"):
+            if not isinstance(getattr(self, key), dict):
+                raise ValueError(f"A1 '{key}' must be a mapping, got {getattr(self, key)!r}")
         positive("params", "control_rate", self.control_rate)
         positive("params", "stale_timeout", self.stale_timeout, STALE_TIMEOUT_CEILING)
         positive("params", "comms_lost_timeout", self.comms_lost_timeout)
@@ -112,13 +117,18 @@ class A1Plugin(RobotPlugin):
                  adapter: BaseAdapter | None = None):
         self.name, self.model, self.clock = name, model, context.clock
         self.params = params
+        self.start = params.start if params.start is not None else _initial_pose(name, context)
         self.carrot_params = CarrotParams.from_model(model, control_period=1.0 / params.control_rate,
                                                      **params.carrot)
         self.safety = SafetyLayer(SafetyLimits.from_planner(self.carrot_params, params.stale_timeout))
         self.planner = CarrotPlanner(self.carrot_params)
         self.navgrid = self._navgrid(context)
         self.emulator = None
-        if params.emulator and params.adapter == "can":
+        virtual = params.can.get("interface", "virtual") == "virtual"
+        if params.adapter == "can" and virtual and "channel" not in params.can:
+            # an in-process bus of our own, so two runs (or two A1s) in one process never hear each other
+            params.can = {**params.can, "channel": f"live_bt-{name}-{uuid.uuid4().hex[:8]}"}
+        if params.adapter == "can" and self._wants_emulator(params):
             self.emulator = self._start_emulator(params, context)
         self.adapter = adapter if adapter is not None else make_adapter(params.adapter, self._adapter_config(),
                                                                         context)
@@ -147,6 +157,12 @@ class A1Plugin(RobotPlugin):
             context.shared[key] = NavGrid(world.static_grid(self.params.plan_resolution), inflation)
         return context.shared[key]
 
+    @staticmethod
+    def _wants_emulator(params: A1Params) -> bool:
+        if params.emulator is None:  # auto: nothing but an emulator can be on the far side of a virtual bus
+            return params.can.get("interface", "virtual") == "virtual"
+        return bool(params.emulator) or isinstance(params.emulator, dict)
+
     def _start_emulator(self, params: A1Params, context: PluginContext):
         from .can_adapter import CanConfig
         from .emulator import A1BaseEmulator, EmulatorConfig
@@ -161,7 +177,7 @@ class A1Plugin(RobotPlugin):
         odom = self.adapter.odometry()
         if odom is None:
             return None
-        return PoseEstimate(self.params.start.compose(Pose2D(odom.x, odom.y, odom.yaw)), odom.stamp, "map")
+        return PoseEstimate(self.start.compose(Pose2D(odom.x, odom.y, odom.yaw)), odom.stamp, "map")
 
     def scan(self) -> LaserScan | None:
         return None  # the A1's lidar driver publishes on its own; this plugin drives the base
@@ -316,6 +332,17 @@ class A1Plugin(RobotPlugin):
         if self._last_xy is not None:
             self.path_length += math.hypot(pose.x - self._last_xy[0], pose.y - self._last_xy[1])
         self._last_xy = (pose.x, pose.y)
+
+
+def _initial_pose(name: str, context: PluginContext) -> Pose2D:
+    """The robot's start pose in the run's initial condition (``context.options['initial_condition']``)."""
+    world = context.world
+    ics = getattr(world, "initial_conditions", None) or []
+    k = int(context.options.get("initial_condition", 0) or 0)
+    if 0 <= k < len(ics) and name in ics[k]:
+        p = ics[k][name]
+        return p if isinstance(p, Pose2D) else Pose2D(*map(float, p))
+    return Pose2D(0.0, 0.0, 0.0)
 
 
 def create(name: str, model: RobotModel, params: dict[str, Any] | None, context: PluginContext) -> A1Plugin:
