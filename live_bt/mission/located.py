@@ -14,6 +14,10 @@ import yaml
 
 from ..errors import InputError, SourceLocation
 
+SCALAR_TAGS = {f"tag:yaml.org,2002:{t}" for t in ("str", "int", "float", "bool", "null", "timestamp")}
+
+COLLECTION_TAGS = {"tag:yaml.org,2002:map", "tag:yaml.org,2002:seq"}
+
 
 class YMap(dict):
     """A mapping from a YAML file; ``loc`` is where it starts, ``key_loc``/``val_loc`` per key."""
@@ -62,10 +66,14 @@ class _Builder:
 
     def build(self, node: yaml.Node) -> Any:
         loc = node_location(node, self.file)
+        if isinstance(node, yaml.CollectionNode) and node.tag not in COLLECTION_TAGS:
+            self.errors.append(InputError(f"YAML tag '{node.tag}' is not allowed (no custom tags or code in "
+                                          "mission files)", loc))
+            return None
         if isinstance(node, yaml.MappingNode):
             out = YMap(loc)
             for key_node, value_node in node.value:
-                if key_node.tag == "tag:yaml.org,2002:merge":
+                if key_node.tag == "tag:yaml.org,2002:merge":  # '<<' would copy keys in silently
                     self.errors.append(InputError("YAML merge keys ('<<') are not supported; use 'include'",
                                                   node_location(key_node, self.file)))
                     continue
@@ -88,7 +96,7 @@ class _Builder:
                 out.append(self.build(item))
                 out.item_loc.append(node_location(item, self.file))
             return out
-        if not node.tag.startswith("tag:yaml.org,2002:"):
+        if node.tag not in SCALAR_TAGS:
             self.errors.append(InputError(f"YAML tag '{node.tag}' is not allowed (no custom tags or code in "
                                           "mission files)", loc))
             return None
