@@ -205,6 +205,8 @@ class FeatureClassifier:
     def _line_distance(self, points: np.ndarray, beams: np.ndarray, index: np.ndarray, n_beams: int) -> np.ndarray:
         """Distance of each point to the map line its beam (or a neighbouring beam) corresponds to."""
         best = np.full(len(points), np.inf)
+        if len(self.segments) == 0:
+            return best
         k = self.params.neighbour_beams
         for off in range(-k, k + 1):
             seg = index[np.clip(beams + off, 0, n_beams - 1)]

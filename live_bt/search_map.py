@@ -92,6 +92,8 @@ class SearchMap:
         if data.ndim != 2:
             raise InputError(f"static grid must be 2-D, got shape {data.shape}", key="data")
         self.resolution = float(static.resolution)
+        if abs(float(getattr(static.origin, "yaw", 0.0))) > 1e-9:
+            raise InputError("a rotated grid origin is not supported (yaw must be 0)", key="origin")
         self.origin = (float(static.origin.x), float(static.origin.y))
         self.shape = data.shape
         self.static = data >= 50

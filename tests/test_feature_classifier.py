@@ -86,7 +86,7 @@ def test_a_person_walking_through_is_dynamic_while_a_box_stays_short_term():
     pose = Pose2D(2.0, 3.0, 0.0)
     person_labels, box_labels = [], []
     for k in range(6):
-        walker = person(5.0, 1.0 + 1.0 * k)  # 1 m per 0.5 s key scan, across the room
+        walker = person(5.0, 1.0 + 0.65 * k)  # walking 1.3 m/s: 0.65 m per 0.5 s key scan
         world = np.vstack([ROOM, thebox, walker])
         scan, idx = simulate_scan(world, pose, rng, stamp=0.5 * k)
         c = clf.classify(scan, pose)
@@ -205,3 +205,12 @@ def test_parameters_from_yaml_mapping():
         ClassifierParams.from_dict({"ltf_threshold": 1.5}, "m.yaml:2")
     with pytest.raises(InputError, match="history"):
         ClassifierParams(history=0)
+
+
+def test_empty_scans_and_an_empty_map():
+    c = FeatureClassifier(np.zeros((0, 4))).classify(
+        LaserScan(0.0, 0.01, 0.05, 20.0, np.array([1.0, 2.0, np.nan], np.float32)), Pose2D(0, 0, 0))
+    assert c.labels.tolist() == [DF, DF] and np.isnan(c.expected).all()   # nothing is mapped
+    c = FeatureClassifier(ROOM).classify(LaserScan(0.0, 0.01, 0.05, 20.0, np.full(3, np.nan, np.float32)),
+                                         Pose2D(2, 2, 0))
+    assert c.points.shape == (0, 2) and c.labels.shape == (0,)

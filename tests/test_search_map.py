@@ -198,3 +198,21 @@ def test_fov_outside_the_grid_is_ignored_and_bad_input_is_named():
     with pytest.raises(InputError):
         SearchMap(OccupancyGrid(np.zeros((4, 4), np.int8), 0.1), los_segments=None).update(
             type("F", (), {"kind": "sonar"})())
+
+
+def test_incremental_entropy_stays_exact_with_a_soft_model_and_hits():
+    model = SensorModel(p_detect=0.8, p_false_alarm=0.05)
+    sm = room_map(SearchMapParams(lidar=model, camera=SensorModel(0.95, 0.01)))
+    rng = np.random.default_rng(9)
+    for i in range(30):
+        pose = Pose2D(rng.uniform(0.5, 9.5), rng.uniform(0.5, 7.5), rng.uniform(-3, 3))
+        fov = lidar_rectangle(pose, 1.5, 2.0) if i % 3 else camera_triangle(pose, 1.0, 3.0)
+        hits = rng.uniform([0, 0], [10, 8], size=(20, 2))
+        sm.update(fov, hits=hits)
+    assert sm.entropy() == pytest.approx(sm.entropy_exact(), rel=1e-9)
+    assert 0.0 < sm.prob[~sm.static].min() < 0.5 < sm.prob[~sm.static].max() < 1.0
+
+
+def test_rotated_grid_origin_is_refused():
+    with pytest.raises(InputError, match="origin"):
+        SearchMap(OccupancyGrid(np.zeros((4, 4), np.int8), 0.1, Pose2D(0.0, 0.0, 0.3)))
