@@ -1,6 +1,7 @@
 """Inspection regions (paper section II-B.3): STFs pooled and filtered into places the camera should see.
 
-Per classified scan: (1) pool STFs on a grid of ``pool_radius`` (one point per cell, with its count);
+Per classified scan: (1) pool the STFs within ``max_range`` of the sensor (farther ones suffer most from
+heading drift, and will be seen again closer) on a grid of ``pool_radius`` (one point per cell, with its count);
 (2) drop pooled STFs within ``ltf_distance`` of an LTF of the same scan (localization drift makes wall
 points look unmapped). Drift of 10-20 cm can push a whole wall past the LTF threshold, leaving no LTF
 of it to be near, so by default the scan's expected map returns (where the ray cast says its LTFs
@@ -72,14 +73,15 @@ class RegionParams:
     """Pooling and filtering distances (m), support needed to offer a region, and expiry (s)."""
 
     pool_radius: float = 0.2
-    ltf_distance: float = 0.45
+    ltf_distance: float = 0.35
     use_expected: bool = True
+    max_range: float = 6.0          # STFs farther from the sensor are left for a closer look (drift grows with range)
     association_radius: float = 0.6
     min_support: int = 3
     expiry_time: float = 60.0
 
     def __post_init__(self) -> None:
-        for key in ("pool_radius", "association_radius", "expiry_time"):
+        for key in ("pool_radius", "association_radius", "expiry_time", "max_range"):
             if not getattr(self, key) > 0:
                 raise InputError(f"must be > 0, got {getattr(self, key)}", key=key)
         if self.ltf_distance < 0:
@@ -193,7 +195,11 @@ class InspectionRegions:
         ``camera_seen_fn(xy (N, 2)) -> bool (N,)`` tells which points a camera has already seen (for
         example SearchMap.camera_seen_at). Returns the offered regions."""
         p = self.params
-        pooled, counts = pool_points(classification.of(STF), p.pool_radius)
+        stf = classification.of(STF)
+        if len(stf) and math.isfinite(p.max_range):
+            pose = classification.pose
+            stf = stf[np.hypot(stf[:, 0] - pose.x, stf[:, 1] - pose.y) <= p.max_range]
+        pooled, counts = pool_points(stf, p.pool_radius)
         if len(pooled) and p.ltf_distance > 0:
             ltf = classification.of(LTF)
             expected = getattr(classification, "expected", None)

@@ -157,10 +157,13 @@ def _roomy_stretch(edges, vmap):
     raise AssertionError("no roomy stretch on the AHG route")
 
 
-def _classification(stf=(), ltf=(), expected=None):
+def _classification(stf=(), ltf=(), expected=None, pose=None):
+    """A hand-made classification; the sensor defaults to 1 m left of the first point."""
     pts = np.array(list(stf) + list(ltf), float).reshape(-1, 2)
     labels = np.array([STF] * len(stf) + [LTF] * len(ltf), np.uint8)
-    return Classification(pts, labels, np.arange(len(pts)), Pose2D(0, 0, 0), 0.0, expected)
+    if pose is None:
+        pose = Pose2D(pts[0, 0] - 1.0, pts[0, 1], 0.0) if len(pts) else Pose2D(0.0, 0.0, 0.0)
+    return Classification(pts, labels, np.arange(len(pts)), pose, 0.0, expected)
 
 
 def test_pooling_merges_points_within_the_radius():
@@ -184,6 +187,9 @@ def test_support_expiry_revival_claims_and_filters():
     assert len(regions.regions) == 1
     # nor are STFs a camera has already seen
     regions.update(_classification(stf=[[9.0, 9.0]] * 5), lambda xy: xy[:, 0] > 8.5, 1.6)
+    assert len(regions.regions) == 1
+    # nor, yet, are STFs beyond max_range of the sensor
+    regions.update(_classification(stf=[[9.0, 9.0]] * 5, pose=Pose2D(0.0, 9.0, 0.0)), None, 1.7)
     assert len(regions.regions) == 1
     regions.update(_classification(), None, 6.5)
     assert r.state == "expired" and regions.offered() == []
