@@ -465,13 +465,16 @@ def _check_geometry(r: _Reader, root: _Map, world: World) -> None:
             if _polygons_overlap(ob.polygon, world.target_polygon(name)):
                 raise r.err(f"clutter '{ob.name}' overlaps target location '{name}'",
                             root["clutter"].lines[i], f"clutter[{i}]")
-    obstacles = np.vstack([seg, world.obstacle_segments()])
+    # unmapped things a robot or a person must not stand in: clutter and every candidate target location
+    movables = world.obstacle_segments(list(world.targets))
+    obstacles = np.vstack([seg, movables])
     ics = root.get("initial_conditions") or []
     for i, ic in enumerate(world.initial_conditions):
         for role, pose in ic.items():
             xy = np.array([[pose.x, pose.y]])
             if _clearance(xy, obstacles)[0] < MIN_POSE_CLEARANCE or not open_floor(xy):
-                raise r.err(f"start pose ({pose.x:g}, {pose.y:g}) is inside or against a wall, furniture or clutter",
+                raise r.err(f"start pose ({pose.x:g}, {pose.y:g}) is inside or against a wall, furniture, clutter "
+                            "or a target location",
                             ics[i].lines[role], f"initial_conditions[{i}].{role}")
     for i, person in enumerate(world.people):
         pts = np.array(person.route)
@@ -487,6 +490,20 @@ def _check_geometry(r: _Reader, root: _Map, world: World) -> None:
         if crossing.any():
             j = int(np.flatnonzero(crossing)[0])
             raise r.err(f"route leg {j} -> {j + 1} crosses a wall", route_line, key)
+        along = _densify(pts, 0.05)
+        near = _clearance(along, movables) < person.radius
+        if near.any():
+            xy = np.round(along[int(np.argmax(near))], 2).tolist()
+            raise r.err(f"the route passes through clutter or a target location near {xy}", route_line, key)
+
+
+def _densify(pts: np.ndarray, step: float) -> np.ndarray:
+    """Points every ``step`` metres along the polyline ``pts`` (K, 2)."""
+    out = [pts[:1]]
+    for a, b in zip(pts[:-1], pts[1:]):
+        n = max(1, int(np.ceil(np.hypot(*(b - a)) / step)))
+        out.append(a + (b - a) * (np.arange(1, n + 1) / n)[:, None])
+    return np.vstack(out)
 
 
 def _open_floor_test(seg: np.ndarray):

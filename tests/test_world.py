@@ -168,6 +168,8 @@ def test_small_world_loads_with_all_fields(tmp_path):
      "overlaps target location 'B'"),
     ("route: [[1, 7], [9, 7]]", "route: [[1, 7], [7.5, 5.5]]", 11, "people[0].route", "inside a wall"),
     ("route: [[1, 7], [9, 7]]", "route: [[1, 4], [9, 6.5]]", 11, "people[0].route", "crosses a wall"),
+    ("route: [[1, 7], [9, 7]]", "route: [[4, 7], [4, 1.5]]", 11, "people[0].route", "passes through clutter"),
+    ("hsr: {x: 2.0, y: 1.0}", "hsr: {x: 2.0, y: 2.2}", 14, "initial_conditions[0].hsr", "or a target location"),
     ("target_size: [0.55, 0.35]", "target_size: [0.55, -1]", 3, "target_size", "must be positive"),
     ("yaw_deg: 90, difficulty: easy", "yaw_deg: 90, yaw: 1, difficulty: easy", 5, "targets.A", "not both"),
     ("  - [B]\n", "  - [B, B]\n", 20, "target_sets[1][1]", "twice"),
