@@ -97,6 +97,16 @@ def test_pose_error_wall_points_are_removed_by_the_ltf_distance_filter():
             assert math.hypot(r.x - BOX_XY[0], r.y - BOX_XY[1]) < 0.6, (seed, r)
 
 
+def test_a_suitcase_against_a_wall_survives_the_ltf_distance_filter():
+    # back 5 cm from the wall x = 0, front face 0.4 m out: the drift filter must not eat it
+    world = np.vstack([ROOM, box(0.225, 4.5, 0.55, 0.35, yaw=math.pi / 2)])
+    regions = InspectionRegions()
+    poses = [Pose2D(2.5, 3, 2.5), Pose2D(3, 5, 3.0), Pose2D(2, 6, -2.5), Pose2D(2.2, 4.4, 3.1)]
+    drive(world, ROOM, poses, np.random.default_rng(0), regions)
+    (r,) = regions.offered()
+    assert abs(r.y - 4.5) < 0.2 and 0.2 < r.x < 0.6
+
+
 def _ahg_edges(nav_path, vmap, spacing=0.75, clearance=0.35):
     """Poses along each edge of the AHG navigation graph, heading along the edge, kept clear of walls."""
     rows = [[float(v) for v in line.split(",")] for line in nav_path.read_text().splitlines() if line.strip()]
