@@ -1,0 +1,213 @@
+"""Geodesic distances and paths on the inflated planning grid (8-connected, no corner cutting).
+
+Dial's bucket Dijkstra (numba, integer steps 70 / 99 for straight / diagonal) from every viewpoint gives
+the distance matrix the router needs and the predecessor trees that turn a route into a path; no path
+ever crosses a blocked cell. A many-source variant with start potentials (scipy.sparse.csgraph) serves
+the oracle. Many sources on one graph is why this is not NavGrid.distance_field (one source at a time).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba
+import numpy as np
+from scipy import ndimage
+from scipy.sparse import csr_matrix
+from scipy.sparse.csgraph import dijkstra
+
+from .los import shortcut_path
+
+
+class GeodesicGraph:
+    """The free cells of ``mask`` as graph nodes; edges to the 8 neighbours (diagonals only round free corners)."""
+
+    def __init__(self, mask: np.ndarray, resolution: float):
+        self.mask = np.asarray(mask, dtype=bool)
+        self.resolution = float(resolution)
+        h, w = self.mask.shape
+        self.node_of = np.full((h, w), -1, dtype=np.int64)
+        rows, cols = np.nonzero(self.mask)
+        self.node_of[rows, cols] = np.arange(len(rows))
+        self.rows, self.cols = rows, cols
+        self.n = len(rows)
+        src, dst, wt = [], [], []
+        m = self.mask
+        for dr, dc in ((0, 1), (1, 0), (1, 1), (1, -1)):
+            r0, c0 = np.nonzero(_shifted_pair(m, dr, dc))
+            r0, c0 = r0 + max(0, -dr), c0 + max(0, -dc)
+            if dr and dc:  # a diagonal step needs both orthogonal neighbours free (no corner cutting)
+                ok = m[r0 + dr, c0] & m[r0, c0 + dc]
+                r0, c0 = r0[ok], c0[ok]
+            u, v = self.node_of[r0, c0], self.node_of[r0 + dr, c0 + dc]
+            step = self.resolution * (math.sqrt(2.0) if dr and dc else 1.0)
+            src += [u, v]
+            dst += [v, u]
+            wt += [np.full(2 * len(u), step)]
+        src = np.concatenate(src)
+        dst = np.concatenate(dst)
+        wt = np.concatenate(wt)
+        self._coo = (src, dst, wt)
+        self._labels = None
+
+    def components(self) -> np.ndarray:
+        """Connected-component label of every node."""
+        if self._labels is None:  # 4-connected labels equal the graph's: a diagonal step needs both sides free
+            lab, _ = ndimage.label(self.mask)
+            self._labels = lab[self.rows, self.cols]
+        return self._labels
+
+    def nodes_at(self, rows, cols) -> np.ndarray:
+        """Node ids of cells (-1 where the cell is not a node)."""
+        return self.node_of[np.asarray(rows), np.asarray(cols)]
+
+    def distances(self, sources, targets=None) -> tuple[np.ndarray, list[np.ndarray]]:
+        """Distances (S, T) in metres (inf unreachable) from each source node to each target node (default
+        all nodes), and each source's predecessor tree over flat cell indices (see ``tree_path``)."""
+        sources = np.asarray(sources, dtype=np.int64).reshape(-1)
+        targets = np.arange(self.n) if targets is None else np.asarray(targets, dtype=np.int64).reshape(-1)
+        flat = self.rows[targets] * self.mask.shape[1] + self.cols[targets]
+        d = np.empty((len(sources), len(targets)))
+        trees = []
+        mask = np.ascontiguousarray(self.mask)
+        for i, s in enumerate(sources):
+            dist, pred = _dial(mask, int(self.rows[s]), int(self.cols[s]))
+            di = dist[flat]
+            d[i] = np.where(di >= 0, di * (self.resolution / _UNIT), np.inf)
+            trees.append(pred)
+        return d, trees
+
+    def tree_path(self, tree: np.ndarray, target: int) -> np.ndarray:
+        """Cells (K, 2) rows/cols from a tree's root to node ``target`` (a predecessor tree of ``distances``)."""
+        w = self.mask.shape[1]
+        cur = int(self.rows[target] * w + self.cols[target])
+        out = [cur]
+        while tree[cur] >= 0:
+            cur = int(tree[cur])
+            out.append(cur)
+        out.reverse()
+        return np.stack(np.divmod(np.array(out, dtype=np.int64), w), axis=1)
+
+    def distances_from_potential(self, nodes, potentials) -> tuple[np.ndarray, np.ndarray]:
+        """min_u (potential_u + d(u, v)) for every node v, with the argmin u's tree as predecessors.
+
+        Dijkstra from a virtual source joined to each ``nodes[i]`` by an edge of ``potentials[i]``;
+        predecessors equal to ``self.n`` mark the virtual source.
+        """
+        nodes = np.asarray(nodes, dtype=np.int64)
+        pot = np.asarray(potentials, dtype=float)
+        ok = np.isfinite(pot)
+        nodes, pot = nodes[ok], pot[ok]
+        src, dst, wt = self._coo
+        vs = np.full(len(nodes), self.n, dtype=np.int64)
+        aug = csr_matrix((np.concatenate([wt, pot + 1e-9]), (np.concatenate([src, vs]), np.concatenate([dst, nodes]))),
+                         shape=(self.n + 1, self.n + 1))
+        d, p = dijkstra(aug, directed=True, indices=self.n, return_predecessors=True)
+        return d[: self.n], p[: self.n]
+
+    def path_nodes(self, pred_row: np.ndarray, target: int, stop: int | None = None) -> list[int]:
+        """Nodes from the tree's root (or ``stop``) to ``target`` following a predecessor row."""
+        out = [int(target)]
+        cur = int(target)
+        while True:
+            nxt = int(pred_row[cur])
+            if nxt < 0 or nxt == stop:
+                break
+            out.append(nxt)
+            cur = nxt
+            if nxt >= self.n:
+                out.pop()
+                break
+        out.reverse()
+        return out
+
+    def node_rc(self, nodes) -> tuple[np.ndarray, np.ndarray]:
+        nodes = np.asarray(nodes, dtype=np.int64)
+        return self.rows[nodes], self.cols[nodes]
+
+    def smooth(self, rc_path: np.ndarray) -> np.ndarray:
+        """Shorten a cell path (K, 2 rows/cols) by line-of-sight shortcuts on the inflated mask."""
+        return shortcut_path(self.mask, rc_path)
+
+
+def _shifted_pair(m: np.ndarray, dr: int, dc: int) -> np.ndarray:
+    """Mask of cells (r, c) (offset by the shift's negative part) with m[r, c] and m[r + dr, c + dc] both set."""
+    h, w = m.shape
+    r0, r1 = max(0, -dr), h - max(0, dr)
+    c0, c1 = max(0, -dc), w - max(0, dc)
+    return m[r0:r1, c0:c1] & m[r0 + dr:r1 + dr, c0 + dc:c1 + dc]
+
+
+_UNIT = 70   # one cell step in integer distance units; a diagonal is 99 (99 / 70 = 1.41429)
+_DIAG = 99
+_NB = 100    # bucket ring size: more than the largest edge weight
+
+
+@numba.njit(cache=True)
+def _dial(mask, sr, sc):
+    """Dial's bucket Dijkstra on the 8-connected grid ``mask`` from cell (sr, sc).
+
+    Returns integer distances (H*W; -1 unreachable) and flat predecessors (-1 at the root / unreached).
+    """
+    h, w = mask.shape
+    n = h * w
+    inf = np.int64(1) << 60
+    dist = np.full(n, inf, dtype=np.int64)
+    pred = np.full(n, -1, dtype=np.int32)
+    cap = 8 * n + 16
+    e_node = np.empty(cap, dtype=np.int32)
+    e_next = np.empty(cap, dtype=np.int32)
+    e_dist = np.empty(cap, dtype=np.int64)
+    head = np.full(_NB, -1, dtype=np.int32)
+    drs = (-1, -1, -1, 0, 0, 1, 1, 1)
+    dcs = (-1, 0, 1, -1, 1, -1, 0, 1)
+    src = sr * w + sc
+    dist[src] = 0
+    e_node[0] = src
+    e_next[0] = -1
+    e_dist[0] = 0
+    head[0] = 0
+    used = 1
+    cur = 0
+    empty_run = 0
+    while empty_run < _NB:
+        b = cur % _NB
+        e = head[b]
+        if e == -1:
+            empty_run += 1
+            cur += 1
+            continue
+        empty_run = 0
+        head[b] = e_next[e]
+        u = e_node[e]
+        du = e_dist[e]
+        if du != dist[u]:
+            continue
+        ur = u // w
+        uc = u - ur * w
+        for k in range(8):
+            vr = ur + drs[k]
+            vc = uc + dcs[k]
+            if vr < 0 or vr >= h or vc < 0 or vc >= w or not mask[vr, vc]:
+                continue
+            if drs[k] != 0 and dcs[k] != 0:
+                if not (mask[vr, uc] and mask[ur, vc]):
+                    continue
+                nd = du + _DIAG
+            else:
+                nd = du + _UNIT
+            v = vr * w + vc
+            if nd < dist[v]:
+                dist[v] = nd
+                pred[v] = u
+                if used < cap:
+                    bb = nd % _NB
+                    e_node[used] = v
+                    e_dist[used] = nd
+                    e_next[used] = head[bb]
+                    head[bb] = used
+                    used += 1
+    for i in range(n):
+        if dist[i] == inf:
+            dist[i] = -1
+    return dist, pred

@@ -1,0 +1,98 @@
+"""Line-of-sight kernels on the planning grid (numba): visible cells from sensor positions, path shortcuts.
+
+A ray marches in half-cell steps from the sensor and stops at the first blocked cell, so a cell behind a
+wall is never seen; enough rays are cast that every cell on the range circle is crossed by one.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba
+import numpy as np
+
+
+@numba.njit(cache=True)
+def _visible_kernel(blocked, sensors, radius, n_rays, cap):
+    h, w = blocked.shape
+    n = sensors.shape[0]
+    out = np.empty((n, cap), dtype=np.int32)
+    counts = np.zeros(n, dtype=np.int64)
+    stamp = np.full(h * w, -1, dtype=np.int64)
+    steps = int(radius * 2.0) + 1
+    for s in range(n):
+        r0 = sensors[s, 0]
+        c0 = sensors[s, 1]
+        k = 0
+        for a in range(n_rays):
+            th = 2.0 * math.pi * a / n_rays
+            dr = math.sin(th) * 0.5
+            dc = math.cos(th) * 0.5
+            for i in range(steps + 1):
+                rr = r0 + dr * i
+                cc = c0 + dc * i
+                ri = int(math.floor(rr))
+                ci = int(math.floor(cc))
+                if ri < 0 or ri >= h or ci < 0 or ci >= w:
+                    break
+                if blocked[ri, ci]:
+                    break
+                if (rr - r0) ** 2 + (cc - c0) ** 2 > radius * radius:
+                    break
+                idx = ri * w + ci
+                if stamp[idx] != s:
+                    stamp[idx] = s
+                    if k < cap:
+                        out[s, k] = idx
+                        k += 1
+        counts[s] = k
+    return out, counts
+
+
+def visible_cells(blocked: np.ndarray, sensors_rc: np.ndarray, radius_cells: float) -> list[np.ndarray]:
+    """Flat indices (row * W + col) of the cells in line of sight within ``radius_cells`` of each sensor.
+
+    ``sensors_rc`` (N, 2) are continuous (row, col) positions (cell centres are at +0.5).
+    """
+    sensors = np.ascontiguousarray(np.asarray(sensors_rc, dtype=np.float64).reshape(-1, 2))
+    radius = float(radius_cells)
+    n_rays = max(16, int(math.ceil(2.0 * math.pi * (radius + 1.0) * 1.5)))
+    cap = int(math.pi * (radius + 2.0) ** 2) + 8
+    out, counts = _visible_kernel(np.ascontiguousarray(blocked, dtype=np.bool_), sensors, radius, n_rays, cap)
+    return [out[i, : counts[i]].copy() for i in range(len(sensors))]
+
+
+@numba.njit(cache=True)
+def _segment_free(mask, r0, c0, r1, c1):
+    n = int(max(abs(r1 - r0), abs(c1 - c0)) * 3.0) + 1
+    for i in range(n + 1):
+        t = i / n
+        ri = int(math.floor(r0 + (r1 - r0) * t + 0.5))
+        ci = int(math.floor(c0 + (c1 - c0) * t + 0.5))
+        if not mask[ri, ci]:
+            return False
+    return True
+
+
+@numba.njit(cache=True)
+def _shortcut_kernel(mask, rc):
+    n = rc.shape[0]
+    keep = np.zeros(n, dtype=np.bool_)
+    keep[0] = True
+    i = 0
+    while i < n - 1:
+        j = i + 1
+        while j + 1 < n and _segment_free(mask, rc[i, 0], rc[i, 1], rc[j + 1, 0], rc[j + 1, 1]):
+            j += 1
+        keep[j] = True
+        i = j
+    return keep
+
+
+def shortcut_path(mask: np.ndarray, rc_path: np.ndarray) -> np.ndarray:
+    """Greedy string pulling (integer cell path): from each kept cell, jump to the farthest cell still in sight."""
+    rc = np.asarray(rc_path, dtype=np.float64).reshape(-1, 2)
+    if len(rc) <= 2:
+        return rc
+    keep = _shortcut_kernel(np.ascontiguousarray(mask, dtype=np.bool_), rc)
+    return rc[keep]

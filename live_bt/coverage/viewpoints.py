@@ -1,0 +1,102 @@
+"""Candidate viewpoints on reachable free space and the cells each one covers.
+
+Lidar sets are the disc inscribed in the lidar costmap rectangle (so a waypoint covers it whatever the
+direction of travel), camera sets the camera triangle at a few headings; both clipped by line of sight.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from scipy import ndimage
+
+from ..fov import FoV, camera_triangle, lidar_rectangle
+from ..geometry import Pose2D
+from .grid import PlanningGrid
+from .los import visible_cells
+
+
+def sample_positions(region: np.ndarray, spacing_cells: float, rng: np.random.Generator,
+                     max_gap_cells: float | None = None) -> np.ndarray:
+    """Cell positions (N, 2) on a jittered lattice inside ``region``, filled in where it leaves gaps.
+
+    Narrow places the lattice misses (corridors, small rooms) get the points of a lattice half, then a
+    quarter as fine that lie farther than ``max_gap_cells`` (default 0.75 spacing) from every candidate,
+    and last, one by one, the cells still farthest from any.
+    """
+    h, w = region.shape
+    s = max(1.0, float(spacing_cells))
+    gap = 0.75 * s if max_gap_cells is None else max_gap_cells
+    off = rng.uniform(0.0, s, size=2)
+    seeds = np.zeros_like(region, dtype=bool)
+    for step in (s, s / 2, s / 4):
+        step = max(1.0, step)
+        rr = np.arange(off[0] % step, h, step).astype(np.int64)
+        cc = np.arange(off[1] % step, w, step).astype(np.int64)
+        gr, gc = np.meshgrid(rr, cc, indexing="ij")
+        ok = region[gr, gc]
+        if seeds.any():
+            dist = ndimage.distance_transform_edt(~seeds)
+            ok &= dist[gr, gc] > gap
+        seeds[gr[ok], gc[ok]] = True
+    for _ in range(20):
+        if not region.any():
+            break
+        dist = ndimage.distance_transform_edt(~seeds) if seeds.any() else np.full(region.shape, np.inf)
+        dist = np.where(region, dist, -1.0)
+        k = int(np.argmax(dist))
+        if dist.flat[k] <= gap:
+            break
+        seeds.flat[k] = True
+    return np.argwhere(seeds).astype(np.int64).reshape(-1, 2)
+
+
+def lidar_sets(pg: PlanningGrid, cells: np.ndarray, radius: float) -> list[np.ndarray]:
+    """Flat cell indices in line of sight within ``radius`` (m) of each candidate cell."""
+    return visible_cells(pg.blocked, cells + 0.5, radius / pg.resolution)
+
+
+def camera_sets(pg: PlanningGrid, cells: np.ndarray, headings: np.ndarray, hfov: float,
+                max_range: float) -> tuple[list[np.ndarray], np.ndarray, np.ndarray]:
+    """Camera-triangle cell sets for every (candidate cell, heading) pair.
+
+    Returns the sets and, per set, the candidate index and the heading.
+    """
+    side = max_range / math.cos(hfov / 2.0)
+    vis = visible_cells(pg.blocked, cells + 0.5, side / pg.resolution)
+    w = pg.shape[1]
+    tan_half = math.tan(hfov / 2.0)
+    sets, owner, yaw = [], [], []
+    cos_h, sin_h = np.cos(headings), np.sin(headings)
+    for i, v in enumerate(vis):
+        r, c = np.divmod(v, w)
+        dy = (r - cells[i, 0]) * pg.resolution
+        dx = (c - cells[i, 1]) * pg.resolution
+        for k in range(len(headings)):
+            along = dx * cos_h[k] + dy * sin_h[k]
+            lateral = -dx * sin_h[k] + dy * cos_h[k]
+            inside = (along >= -1e-9) & (along <= max_range) & (np.abs(lateral) <= along * tan_half + 1e-9)
+            sets.append(v[inside])
+            owner.append(i)
+            yaw.append(headings[k])
+    return sets, np.array(owner, dtype=np.int64), np.array(yaw, dtype=float)
+
+
+def fov_of(kind: str, pose: Pose2D, robot) -> FoV:
+    """The robot's sensor footprint at ``pose``: 'lidar' rectangle or 'camera' triangle (live_bt.fov)."""
+    if kind == "lidar":
+        return lidar_rectangle(pose, robot.lidar.costmap_half_width, robot.lidar.costmap_forward)
+    return camera_triangle(pose, robot.camera.hfov, robot.camera.max_range)
+
+
+def footprint_cells(pg: PlanningGrid, fov: FoV) -> np.ndarray:
+    """Flat indices of the cells whose centres lie in ``fov`` and in line of sight of its origin."""
+    rows, cols = pg.world_to_cell(np.array([fov.origin]))
+    if not pg.in_bounds(rows, cols)[0]:
+        return np.zeros(0, dtype=np.int64)
+    res = pg.resolution
+    sensor = np.array([[(fov.origin[1] - pg.origin[1]) / res, (fov.origin[0] - pg.origin[0]) / res]])
+    vis = visible_cells(pg.blocked, sensor, fov.max_range / pg.resolution)[0]
+    r, c = np.divmod(vis, pg.shape[1])
+    return vis[fov.contains(pg.cell_to_world(r, c))]
