@@ -34,6 +34,30 @@ class ViewpointParams:
     standoff_weight: float = 2.0   # metres of path traded for one metre off the preferred standoff
     los_margin: float = 0.1        # the line of sight stops this short of the region (it sits on a surface)
 
+    def __post_init__(self) -> None:
+        for key in ("standoff", "range_fraction"):
+            if not getattr(self, key) > 0:
+                raise InputError(f"must be > 0, got {getattr(self, key)}", key=key)
+        for key in ("min_standoff", "standoff_weight", "los_margin"):
+            if not getattr(self, key) >= 0:
+                raise InputError(f"must be >= 0, got {getattr(self, key)}", key=key)
+        for key in ("rings", "angles"):
+            if int(getattr(self, key)) != getattr(self, key) or getattr(self, key) < 1:
+                raise InputError(f"must be an integer >= 1, got {getattr(self, key)}", key=key)
+            setattr(self, key, int(getattr(self, key)))
+
+    @classmethod
+    def from_dict(cls, data: dict[str, Any] | None, where: str | None = None) -> ViewpointParams:
+        """Build from a YAML mapping; unknown keys raise InputError naming them (and ``where``)."""
+        data = dict(data or {})
+        known = set(cls.__dataclass_fields__)
+        for key in sorted(set(data) - known):
+            raise InputError(f"unknown viewpoint parameter; valid: {sorted(known)}", where, key)
+        try:
+            return cls(**data)
+        except InputError as e:
+            raise InputError(e.message, where, e.key) from None
+
 
 @dataclass
 class RegionChoice:
@@ -80,10 +104,7 @@ def priority_waypoint(region, navgrid, camera, segments, robot_xy=None, params: 
 def _params(params: ViewpointParams | None, overrides: dict) -> ViewpointParams:
     params = params or ViewpointParams()
     if overrides:
-        known = set(ViewpointParams.__dataclass_fields__)
-        for key in sorted(set(overrides) - known):
-            raise InputError(f"unknown viewpoint parameter; valid: {sorted(known)}", key=key)
-        params = ViewpointParams(**{**params.__dict__, **overrides})
+        params = ViewpointParams.from_dict({**params.__dict__, **overrides})
     return params
 
 

@@ -311,3 +311,20 @@ def test_fallback_dijkstra_matches_the_navgrid_distance_field():
     # the far side of the dividing wall is reached only through the door
     r, c = ng.world_to_cell(np.array([[6.0, 5.0]]))
     assert mine[r[0], c[0]] > 8.0
+
+
+def test_viewpoint_parameters_are_checked():
+    from live_bt.errors import InputError
+    from live_bt.region_selection import ViewpointParams
+
+    assert ViewpointParams.from_dict({"standoff": 2.0, "angles": 16}).angles == 16
+    with pytest.raises(InputError, match="'stand_off'"):
+        ViewpointParams.from_dict({"stand_off": 2.0}, "mission.yaml:30")
+    with pytest.raises(InputError, match="rings"):
+        ViewpointParams(rings=0)
+    ng = _navgrid()
+    with pytest.raises(InputError, match="standof"):
+        priority_waypoint(_region(6.0, 5.0), ng, CameraModel(), TWO_ROOMS, standof=1.0)
+    wp = priority_waypoint(_region(6.0, 5.0), ng, CameraModel(max_range=4.0), TWO_ROOMS, standoff=3.0,
+                           standoff_weight=100.0)
+    assert math.hypot(wp.x - 6.0, wp.y - 5.0) == pytest.approx(3.0, abs=0.6)
