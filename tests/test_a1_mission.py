@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import pytest
+
 from live_bt.mission.loader import load_mission
 
 
@@ -18,3 +20,34 @@ def test_team_a1_can_differs_from_live_by_one_word():
     # the same swap from the command line
     swapped = load_mission("live", overrides={"a1": "a1"})
     assert {r.name: r.plugin for r in swapped.team} == {"a1": "a1", "hsr": "sim"}
+
+
+def test_executive_drives_the_a1_plugin_along_its_coverage_plan(tmp_path):
+    """The whole executive (planner, server, behavior tree) on an A1-only team: the CAN plugin reaches waypoints."""
+    from live_bt_a1.plugin import A1Plugin
+
+    from live_bt.mission.loader import resolve_mission
+    from live_bt.runner import prepare_run
+
+    live = resolve_mission("live")
+    mission = tmp_path / "a1_solo.yaml"
+    mission.write_text(f"name: a1_solo\ninclude: [{live}]\nteam:\n  - name: a1\n    plugin: a1\n"
+                       "    model: {kind: a1, footprint_radius: 0.3, max_linear_speed: 0.5, max_angular_speed: 1.2}\n")
+    run = prepare_run(mission, seed=0, time_limit=25.0)
+    try:
+        a1 = run.plugins["a1"]
+        assert isinstance(a1, A1Plugin)
+        reason = run.run()
+        result = run.result()
+        reached = run.runtimes[0].ctx.waypoints.index
+    finally:
+        run.close()
+    assert reason == "time_limit"
+    assert reached >= 1 and a1.outcomes["succeeded"] >= 1, "the tree saw the A1's navigation handles succeed"
+    assert not [k for k in a1.outcomes if k.startswith("failed")]
+    assert a1.emulator.distance > 5.0
+    assert result["robots"]["a1"]["failure"] is None and a1.healthy()
+    # the executive's path length comes from the plugin's pose: odometry in the map frame
+    assert result["robots"]["a1"]["path_length"] == pytest.approx(a1.emulator.distance, rel=0.05)
+    c = a1.counters()
+    assert c["malformed"] == 0 and c["safety_zero_stale"] == 0 and c["safety_zero_link"] == 0

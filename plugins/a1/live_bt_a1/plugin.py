@@ -11,6 +11,7 @@ from __future__ import annotations
 import math
 import threading
 import uuid
+from collections import Counter
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -108,6 +109,7 @@ class A1NavigationHandle(NavigationHandle):
     def _finish(self, status: NavStatus, reason: FailureReason | None = None) -> None:
         if self._status is NavStatus.RUNNING:
             self._status, self._reason = status, reason
+            self._plugin.outcomes[status.value if reason is None else f"{status.value}:{reason.value}"] += 1
 
 
 class A1Plugin(RobotPlugin):
@@ -134,6 +136,7 @@ class A1Plugin(RobotPlugin):
                                                                         context)
         self._lock = threading.RLock()
         self._handle: A1NavigationHandle | None = None
+        self.outcomes: Counter[str] = Counter()   # goals by outcome: "succeeded", "failed:stuck", ...
         self._failure: FailureReason | None = None
         self._link_lost_since: float | None = None
         self._last_cmd = (0.0, 0.0, 0.0)
