@@ -2,23 +2,72 @@
 
 The fraction of the robots' reachable free space from which a 4 m camera has line of sight to the
 target; the difficulty labels of the world file should order easy > medium > hard.
-Usage: python benchmarks/world_difficulty.py [world.yaml] [--repeat N]
+With --plans it also checks the experiment's premise on the coverage planner's Lidar CPP plans (one per
+initial condition): in how many of them a camera looking along the path (A1 69 deg, HSR 58 deg, 4 m)
+sees each location for at least 3 frames 0.1 m apart.
+Usage: python benchmarks/world_difficulty.py [world.yaml] [--repeat N] [--plans]
 """
 
 from __future__ import annotations
 
 import argparse
+import math
 import statistics
 import time
 
-from live_bt.visibility import VisibilityParams, location_visibility
+import numpy as np
+
+from live_bt.visibility import VisibilityParams, location_visibility, visible_fraction
 from live_bt.world import load_world, shipped_world
+
+CAMERAS = {"a1": (math.radians(69.0), 0.5, 0.3), "hsr": (math.radians(58.0), 0.3, 0.25)}  # hfov, speed, radius
+
+
+def _densify(path: np.ndarray, step: float) -> np.ndarray:
+    out = [path[:1]]
+    for a, b in zip(path[:-1], path[1:]):
+        n = max(1, int(np.hypot(*(b - a)) / step))
+        out.append(a + (b - a) * (np.arange(1, n + 1) / n)[:, None])
+    return np.vstack(out)
+
+
+def planner_check(world, params: VisibilityParams, setting: str = "lidar_cpp") -> None:
+    """Per location: in how many initial conditions' plans a forward-looking camera sees it."""
+    from live_bt.coverage.planner import plan_coverage
+    from live_bt.coverage.team import RobotSpec
+    from live_bt.robot import CameraModel
+
+    grid = world.static_grid(0.05)
+    seen = dict.fromkeys(world.targets, 0)
+    lengths = []
+    for ic in world.initial_conditions:
+        team = [RobotSpec(role, pose, CAMERAS.get(role, CAMERAS["hsr"])[1], CAMERAS.get(role, CAMERAS["hsr"])[2],
+                          camera=CameraModel(hfov=CAMERAS.get(role, CAMERAS["hsr"])[0]))
+                for role, pose in ic.items()]
+        plan = plan_coverage(grid, team, setting, seed=0)
+        lengths.append(plan.total_length)
+        for name in world.targets:
+            occ, poly = world.all_segments([name]), world.target_polygon(name)
+            hit = False
+            for robot in team:
+                pts = _densify(plan.plans[robot.name].path, 0.1)
+                if len(pts) < 2:
+                    continue
+                heading = np.arctan2(*np.diff(pts, axis=0).T[::-1])
+                f = visible_fraction(np.column_stack([pts[1:], heading]), poly, occ, params, hfov=robot.camera.hfov)
+                hit |= int((f >= params.min_visible).sum()) >= 3
+            seen[name] += hit
+    n = len(world.initial_conditions)
+    print(f"{setting} plans (seed 0): team length median {statistics.median(lengths):.1f} m")
+    for name, k in seen.items():
+        print(f"  {name:20s} {world.targets[name].difficulty:7s} seen along {k}/{n} plans")
 
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("world", nargs="?", default=None, help="world file (default: the shipped apartment)")
     ap.add_argument("--repeat", type=int, default=3, help="timed repetitions per location (median reported)")
+    ap.add_argument("--plans", action="store_true", help="also check forward-camera sightings along Lidar CPP plans")
     args = ap.parse_args()
     world = load_world(args.world or shipped_world("apartment"))
     params = VisibilityParams()
@@ -41,6 +90,8 @@ def main() -> None:
         if d in by_difficulty:
             v = by_difficulty[d]
             print(f"{d}: min {100 * min(v):.2f} %  max {100 * max(v):.2f} %")
+    if args.plans:
+        planner_check(world, params)
     print(f"visibility_time_per_location: {statistics.median(times):.3f} s")
 
 

@@ -3,6 +3,12 @@
 A world file is YAML naming its map relative to itself (an AMRL ``.vectormap.txt``/``.json``, or a ROS
 map_server ``.yaml`` whose walls are extracted into segments). Every problem is reported as an
 InputError naming ``file:line`` and the key, taken from the YAML node marks.
+
+Keys: ``name``; ``map``; ``target_size: [length, width]``; ``targets: {NAME: {x, y, yaw|yaw_deg, difficulty}}``
+(or a list with ``name``); ``clutter: [{name, box: {x, y, yaw|yaw_deg, length, width}} | {name, polygon}]``;
+``people: [{name, route: [[x, y], ...], speed, radius}]``; ``roles`` (optional);
+``initial_conditions: [{name, ROLE: {x, y, yaw|yaw_deg}, ...}]``; ``target_sets: [[NAME, ...], ...]``.
+Angles: ``yaw`` in radians or ``yaw_deg`` in degrees. See missions/apartment/world.yaml.
 """
 
 from __future__ import annotations
