@@ -46,6 +46,43 @@ def test_segment_cells_is_the_exact_traversal():
     assert len(cells) <= 7
 
 
+def _clip(p0, p1, c, r):
+    """Liang-Barsky: parameter interval of p0 -> p1 inside the closed unit square at (c, r), or None."""
+    t0, t1 = 0.0, 1.0
+    d = p1 - p0
+    for k, lo in ((0, c), (1, r)):
+        if abs(d[k]) < 1e-15:
+            if not lo <= p0[k] <= lo + 1:
+                return None
+            continue
+        ta, tb = (lo - p0[k]) / d[k], (lo + 1 - p0[k]) / d[k]
+        t0, t1 = max(t0, min(ta, tb)), min(t1, max(ta, tb))
+    return (t0, t1) if t0 <= t1 + 1e-12 else None
+
+
+pt = st.floats(-4, 4, allow_nan=False).map(lambda v: round(v, 3))
+
+
+@settings(max_examples=200, deadline=None)
+@given(x0=pt, y0=pt, x1=pt, y1=pt)
+def test_traversal_cells_are_exactly_the_cells_the_segment_crosses(x0, y0, x1, y1):
+    """Every cell whose interior the segment passes through is marked; every marked cell touches it."""
+    p0, p1 = np.array([x0, y0]), np.array([x1, y1])
+    got = {tuple(c.tolist()) for c in segment_cells(p0, p1)}
+    want = set()
+    for c in range(int(np.floor(min(x0, x1))) - 1, int(np.floor(max(x0, x1))) + 2):
+        for r in range(int(np.floor(min(y0, y1))) - 1, int(np.floor(max(y0, y1))) + 2):
+            span = _clip(p0, p1, c, r)
+            if span is None:
+                continue
+            m = p0 + (span[0] + span[1]) / 2 * (p1 - p0)
+            if c + 1e-9 < m[0] < c + 1 - 1e-9 and r + 1e-9 < m[1] < r + 1 - 1e-9:
+                want.add((c, r))
+    assert not (want - got), want - got
+    stray = {cell for cell in got - want if _clip(p0, p1, *cell) is None}  # marked but not even touched
+    assert not stray, stray
+
+
 @settings(max_examples=40, deadline=None)
 @given(seed=st.integers(0, 2**31), res=st.sampled_from([0.05, 0.1, 0.25]))
 def test_closed_rasterized_polygon_does_not_leak(seed, res):

@@ -28,32 +28,48 @@ def _as_segments(vmap) -> np.ndarray:
     return seg
 
 
-def segment_cells(p0: np.ndarray, p1: np.ndarray) -> np.ndarray:
-    """(K, 2) integer (col, row) of every unit cell the segment p0 -> p1 (in cell units) passes through.
+def _crossings(a: np.ndarray, d: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Segment ids and parameters t in (0, 1) where segments a + t d cross integer grid lines of one axis."""
+    moving = np.abs(d) > _EPS
+    lo, hi = np.minimum(a, a + d), np.maximum(a, a + d)
+    first = np.floor(lo) + 1
+    count = np.where(moving, np.maximum(np.ceil(hi) - first, 0), 0).astype(np.int64)
+    ids = np.repeat(np.arange(len(a)), count)
+    offset = np.arange(count.sum()) - np.repeat(np.cumsum(count) - count, count)
+    t = (first[ids] + offset - a[ids]) / d[ids]
+    return ids, t
 
-    Breaks the segment at every grid-line crossing and takes the cell of each piece's midpoint. Where it
-    crosses exactly through a cell corner, the cell one step along x is added so the chain stays 4-connected.
+
+def _traversal_cells(p0: np.ndarray, p1: np.ndarray) -> np.ndarray:
+    """(K, 2) integer (col, row) of every unit cell that segments p0 -> p1 (N, 2, in cell units) pass through.
+
+    Each segment is broken at every grid-line crossing and the cell of each piece's midpoint is taken (with
+    both endpoints' cells). Where a segment crosses exactly through a cell corner, the cell one step along x
+    is added so the chain of cells stays 4-connected.
     """
     d = p1 - p0
-    crossings = []
-    for axis in (0, 1):
-        if abs(d[axis]) > _EPS:
-            lo, hi = sorted((p0[axis], p1[axis]))
-            ks = np.arange(math.floor(lo) + 1, math.ceil(hi))
-            crossings.append((ks - p0[axis]) / d[axis])
-        else:
-            crossings.append(np.zeros(0))
-    tx, ty = crossings
-    t = np.unique(np.clip(np.concatenate([[0.0, 1.0], tx, ty]), 0.0, 1.0))
-    mids = (t[:-1] + t[1:]) / 2.0 if len(t) > 1 else t
-    pts = [p0 + mids[:, None] * d, p0[None, :], p1[None, :]]
-    if len(tx) and len(ty):
-        j = np.clip(np.searchsorted(ty, tx) if d[1] > 0 else np.searchsorted(-ty, -tx), 0, len(ty) - 1)
-        near = np.minimum(np.abs(ty[j] - tx), np.abs(ty[np.maximum(j - 1, 0)] - tx)) < 1e-7
-        if near.any():
-            corner = p0 + tx[near][:, None] * d
-            pts.append(corner + np.array([math.copysign(1e-6, d[0]), -math.copysign(1e-6, d[1])]))
-    cells = np.floor(np.concatenate(pts)).astype(np.int64)
+    n = len(p0)
+    ix, tx = _crossings(p0[:, 0], d[:, 0])
+    iy, ty = _crossings(p0[:, 1], d[:, 1])
+    ids = np.concatenate([np.arange(n), np.arange(n), ix, iy])
+    t = np.concatenate([np.zeros(n), np.ones(n), tx, ty])
+    axis = np.concatenate([np.full(2 * n, -1), np.zeros(len(ix), dtype=np.int64), np.ones(len(iy), dtype=np.int64)])
+    order = np.lexsort((t, ids))
+    ids, t, axis = ids[order], t[order], axis[order]
+    same = ids[1:] == ids[:-1]
+    mid_ids = ids[1:][same]
+    mid_t = (t[1:][same] + t[:-1][same]) / 2.0
+    corner = same & (np.abs(t[1:] - t[:-1]) < 1e-7) & (axis[1:] >= 0) & (axis[:-1] >= 0) & (axis[1:] != axis[:-1])
+    c_ids, c_t = ids[1:][corner], t[1:][corner]
+    nudge = np.column_stack([np.copysign(1e-6, d[c_ids, 0]), -np.copysign(1e-6, d[c_ids, 1])])
+    pts = np.concatenate([p0, p1, p0[mid_ids] + mid_t[:, None] * d[mid_ids],
+                          p0[c_ids] + c_t[:, None] * d[c_ids] + nudge])
+    return np.floor(pts).astype(np.int64)
+
+
+def segment_cells(p0: np.ndarray, p1: np.ndarray) -> np.ndarray:
+    """(K, 2) unique integer (col, row) of the unit cells the segment p0 -> p1 (in cell units) passes through."""
+    cells = _traversal_cells(np.asarray(p0, dtype=float).reshape(1, 2), np.asarray(p1, dtype=float).reshape(1, 2))
     return np.unique(cells, axis=0)
 
 
@@ -66,12 +82,9 @@ def burn_segments(grid: OccupancyGrid, segments, value: int = OCCUPIED) -> Occup
     if not len(seg):
         return grid
     res = grid.resolution
-    a = grid._to_local(seg[:, 0:2]) / res
-    b = grid._to_local(seg[:, 2:4]) / res
-    for p0, p1 in zip(a, b):
-        cells = segment_cells(p0, p1)
-        ok = (cells[:, 0] >= 0) & (cells[:, 0] < grid.width) & (cells[:, 1] >= 0) & (cells[:, 1] < grid.height)
-        grid.data[cells[ok, 1], cells[ok, 0]] = value
+    cells = _traversal_cells(grid._to_local(seg[:, 0:2]) / res, grid._to_local(seg[:, 2:4]) / res)
+    ok = (cells[:, 0] >= 0) & (cells[:, 0] < grid.width) & (cells[:, 1] >= 0) & (cells[:, 1] < grid.height)
+    grid.data[cells[ok, 1], cells[ok, 0]] = value
     return grid
 
 
