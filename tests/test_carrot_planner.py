@@ -128,6 +128,22 @@ def test_stuck_when_pose_does_not_progress():
     assert planner.update(blocked, 3.2).state == "running"
 
 
+def test_flipping_between_turning_and_tracking_is_not_progress():
+    p = CarrotParams(stuck_timeout=2.0)
+    planner = CarrotPlanner(p)
+    planner.set_path(np.array([[0.0, 0.0], [5.0, 0.0]]), Pose2D(5.0, 0.0, 0.0))
+    states = [planner.update(Pose2D(0.0, 0.0, 0.0 if k % 2 else 1.2), k * DT).state for k in range(60)]
+    assert states[10] == "running" and states[-1] == "stuck"
+
+
+def test_long_turn_in_place_is_progress():
+    p = CarrotParams(stuck_timeout=1.0, max_wz=0.5)
+    planner = CarrotPlanner(p)
+    planner.set_path(np.array([[0.0, 0.0], [-5.0, 0.0]]), Pose2D(-5.0, 0.0, math.pi))
+    poses, cmds = drive(planner, Pose2D(0.0, 0.0, 0.0), 40.0)  # 180 deg at 0.5 rad/s takes > 6 s
+    assert cmds[-1].state == "reached"
+
+
 def test_slow_progress_is_not_stuck():
     p = CarrotParams(stuck_timeout=2.0, stuck_min_progress=0.1)
     planner = CarrotPlanner(p)

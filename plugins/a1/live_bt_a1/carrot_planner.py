@@ -143,7 +143,8 @@ class CarrotPlanner:
         self._state = REACHED
         self._at_goal = False
         self._mode = ""
-        self._ref_metric = math.inf
+        self._ref_remaining = math.inf
+        self._ref_heading = math.inf
         self._ref_time: float | None = None
 
     @property
@@ -260,7 +261,7 @@ class CarrotPlanner:
                     self._state = REACHED
                     cmd = self._emit(0.0, 0.0, 0.0, dt, REACHED, hard=True)
                 return cmd
-            self._progress("align", abs(yaw_err), p.stuck_min_rotation, now)
+            self._progress("align", None, abs(yaw_err), now)
             if self._state == STUCK:
                 return self._emit(0.0, 0.0, 0.0, dt, STUCK, hard=True)
             return self._emit(0.0, 0.0, self._turn_rate(yaw_err), dt, RUNNING)
@@ -274,14 +275,14 @@ class CarrotPlanner:
         bearing = math.atan2(by, bx) if (bx or by) else 0.0
         wz = self._turn_rate(bearing)
 
+        remaining = (self._cum[-1] - s) + _cross
         if abs(bearing) > p.turn_in_place_angle:
-            self._progress("turn", abs(bearing), p.stuck_min_rotation, now)
+            self._progress("turn", remaining, abs(bearing), now)
             if self._state == STUCK:
                 return self._emit(0.0, 0.0, 0.0, dt, STUCK, hard=True)
             return self._emit(0.0, 0.0, wz, dt, RUNNING)
 
-        remaining = (self._cum[-1] - s) + _cross
-        self._progress("track", remaining, p.stuck_min_progress, now)
+        self._progress("track", remaining, None, now)
         if self._state == STUCK:
             return self._emit(0.0, 0.0, 0.0, dt, STUCK, hard=True)
         # speed that can still stop at the goal with the available deceleration (no overshoot)
@@ -300,14 +301,26 @@ class CarrotPlanner:
         w = min(abs(p.heading_gain * err), p.max_wz, math.sqrt(2.0 * p.max_aw * abs(err)))
         return math.copysign(w, err)
 
-    def _progress(self, mode: str, metric: float, min_gain: float, now: float) -> None:
-        """Lack-of-progress detection: ``metric`` must drop by ``min_gain`` within ``stuck_timeout``."""
-        if mode != self._mode or self._ref_time is None:
-            self._mode, self._ref_metric, self._ref_time = mode, metric, now
-            return
-        if metric <= self._ref_metric - min_gain:
-            self._ref_metric, self._ref_time = metric, now
-        elif now - self._ref_time > self.params.stuck_timeout:
+    def _progress(self, mode: str, remaining: float | None, heading_err: float | None, now: float) -> None:
+        """Lack-of-progress detection: within ``stuck_timeout`` the remaining distance must reach a new best by
+        ``stuck_min_progress``, or (turning in place, aligning) the heading error of the current turn must drop
+        by ``stuck_min_rotation``. Switching between tracking and turning is not progress in itself."""
+        p = self.params
+        if self._ref_time is None:
+            self._ref_time = now
+        progressed = False
+        if remaining is not None:
+            if remaining <= self._ref_remaining - p.stuck_min_progress:  # (always true on the first call)
+                progressed = True
+                self._ref_remaining = remaining
+        if mode != self._mode:
+            self._mode, self._ref_heading = mode, math.inf if heading_err is None else heading_err
+        elif heading_err is not None and heading_err <= self._ref_heading - p.stuck_min_rotation:
+            progressed = True
+            self._ref_heading = heading_err
+        if progressed:
+            self._ref_time = now
+        elif now - self._ref_time > p.stuck_timeout:
             self._state = STUCK
 
     def _emit(self, vx: float, vy: float, wz: float, dt: float, state: str, hard: bool = False) -> Command:
