@@ -56,29 +56,48 @@ class VectorMap:
 # EnML clean-up
 # ------------------------------------------------------------------------------------------------
 
-def _merge_groups(seg: np.ndarray, angle_tol: float, dist_tol: float) -> np.ndarray:
-    """Group label of every segment: transitive closure of 'collinear and overlapping or touching'."""
+def _mergeable_pairs(seg: np.ndarray, angle_tol: float, dist_tol: float) -> tuple[np.ndarray, np.ndarray]:
+    """Pairs (i < j) of segments that are collinear (parallel, each one's endpoints on the other's line) and
+    overlap or touch along it. Rows are processed in chunks so memory stays O(N) per row."""
     n = len(seg)
     p, q = seg[:, :2], seg[:, 2:]
     d = q - p
     length = np.hypot(d[:, 0], d[:, 1])
     u = d / length[:, None]
-    # pairs (i, j): j's endpoints lie on i's line and directions agree (up to sign)
-    cross_dir = np.abs(u[:, None, 0] * u[None, :, 1] - u[:, None, 1] * u[None, :, 0])
-    rel_p = p[None, :, :] - p[:, None, :]
-    rel_q = q[None, :, :] - p[:, None, :]
-    off_p = np.abs(u[:, None, 0] * rel_p[..., 1] - u[:, None, 1] * rel_p[..., 0])
-    off_q = np.abs(u[:, None, 0] * rel_q[..., 1] - u[:, None, 1] * rel_q[..., 0])
-    along_p = u[:, None, 0] * rel_p[..., 0] + u[:, None, 1] * rel_p[..., 1]
-    along_q = u[:, None, 0] * rel_q[..., 0] + u[:, None, 1] * rel_q[..., 1]
-    lo = np.minimum(along_p, along_q)
-    hi = np.maximum(along_p, along_q)
-    overlap = (lo <= length[:, None] + dist_tol) & (hi >= -dist_tol)
-    near = (cross_dir < np.sin(angle_tol)) & (off_p < dist_tol) & (off_q < dist_tol) & overlap
-    near = near & near.T
-    label = np.arange(n)
-    ii, jj = np.nonzero(np.triu(near, 1))
-    # union-find over the pairs
+    sin_tol = np.sin(angle_tol)
+    out_i, out_j = [], []
+    chunk = max(1, 2_000_000 // max(n, 1))
+    for start in range(0, n, chunk):
+        i = np.arange(start, min(n, start + chunk))
+        ui, pi = u[i], p[i]
+        par = np.abs(ui[:, None, 0] * u[None, :, 1] - ui[:, None, 1] * u[None, :, 0]) < sin_tol
+        par &= np.arange(n)[None, :] > i[:, None]
+        # distance of j's endpoints from i's line: |u_i x (x - p_i)|
+        base = ui[:, 0] * pi[:, 1] - ui[:, 1] * pi[:, 0]
+        off_p = np.abs(ui[:, None, 0] * p[None, :, 1] - ui[:, None, 1] * p[None, :, 0] - base[:, None])
+        off_q = np.abs(ui[:, None, 0] * q[None, :, 1] - ui[:, None, 1] * q[None, :, 0] - base[:, None])
+        ii, jj = np.nonzero(par & (off_p < dist_tol) & (off_q < dist_tol))
+        ii = i[ii]
+        # overlap along i's line: j's projected interval meets [0, |i|] (touching within dist_tol)
+        rel_p, rel_q = p[jj] - p[ii], q[jj] - p[ii]
+        along_p = (u[ii] * rel_p).sum(axis=1)
+        along_q = (u[ii] * rel_q).sum(axis=1)
+        lo, hi = np.minimum(along_p, along_q), np.maximum(along_p, along_q)
+        ok = (lo <= length[ii] + dist_tol) & (hi >= -dist_tol)
+        # and i's endpoints on j's line (the relation must hold both ways)
+        rel_i = np.stack([p[ii] - p[jj], q[ii] - p[jj]], axis=1)
+        off_i = np.abs(u[jj, None, 0] * rel_i[..., 1] - u[jj, None, 1] * rel_i[..., 0])
+        ok &= (off_i < dist_tol).all(axis=1)
+        out_i.append(ii[ok])
+        out_j.append(jj[ok])
+    if not out_i:
+        return np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int64)
+    return np.concatenate(out_i), np.concatenate(out_j)
+
+
+def _merge_groups(seg: np.ndarray, angle_tol: float, dist_tol: float) -> np.ndarray:
+    """Group label (lowest member index) of every segment: transitive closure of the mergeable pairs."""
+    n = len(seg)
     parent = np.arange(n)
 
     def find(a: int) -> int:
@@ -87,12 +106,11 @@ def _merge_groups(seg: np.ndarray, angle_tol: float, dist_tol: float) -> np.ndar
             a = parent[a]
         return a
 
-    for a, b in zip(ii.tolist(), jj.tolist()):
+    for a, b in zip(*(x.tolist() for x in _mergeable_pairs(seg, angle_tol, dist_tol))):
         ra, rb = find(a), find(b)
         if ra != rb:
             parent[max(ra, rb)] = min(ra, rb)
-    label = np.array([find(a) for a in range(n)])
-    return label
+    return np.array([find(a) for a in range(n)])
 
 
 def merge_collinear(segments: np.ndarray, angle_tol: float = COLLINEAR_ANGLE,
