@@ -1,0 +1,110 @@
+"""Whole missions in simulation, each shipped mission to its end (short time limits keep this file quick)."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+import yaml
+
+from live_bt.cli import main as cli_main
+from live_bt.mission.loader import shipped_missions
+from live_bt.runner import run_mission
+
+MISSIONS = shipped_missions()["live"].parent
+COMMON = MISSIONS / "common" / "apartment_team.yaml"
+
+
+def _mission(tmp_path: Path, base: str, team_params: dict[str, dict] | None = None, world: Path | None = None,
+             name: str = "variant") -> Path:
+    """A mission file that includes a shipped one, with the team's plugin params (and world) replaced."""
+    doc: dict = {"name": name, "include": [str(MISSIONS / f"{base}.yaml")]}
+    if team_params:
+        team = yaml.safe_load(COMMON.read_text())["team"]
+        for robot in team:
+            robot["params"] = team_params.get(robot["name"], {})
+        doc["team"] = team
+    if world is not None:
+        doc["world"] = str(world)
+    path = tmp_path / f"{name}.yaml"
+    path.write_text(yaml.safe_dump(doc))
+    return path
+
+
+@pytest.fixture(scope="module")
+def easy_world(tmp_path_factory) -> Path:
+    """The apartment with one target set: the easy Hall Open Floor suitcase, close to initial condition 0."""
+    text = (MISSIONS / "apartment" / "world.yaml").read_text()
+    text = text.replace("map: apartment.vectormap.txt", f"map: {MISSIONS / 'apartment' / 'apartment.vectormap.txt'}")
+    text = text[:text.index("target_sets:")] + "target_sets:\n  - [Hall Open Floor]\n"
+    path = tmp_path_factory.mktemp("world") / "world.yaml"
+    path.write_text(text)
+    return path
+
+
+@pytest.mark.parametrize("name,setting,live", [("lidar_cpp", "lidar_cpp", False), ("visual_cpp", "visual_cpp", False),
+                                               ("live", "live", True), ("live_realloc", "live_realloc", True),
+                                               ("live_short", "live", True)])
+def test_shipped_mission_runs_to_its_end(tmp_path, name, setting, live):
+    out = tmp_path / "run"
+    result = run_mission(name, seed=1, out_dir=out, time_limit=12.0, plots=False, bag=False)
+    assert result["end_reason"] in ("time_limit", "all_targets_found")
+    assert result["setting"] == setting and result["live"] is live and result["seed"] == 1
+    assert set(result["robots"]) == {"a1", "hsr"}
+    assert all(r["path_length"] > 0.5 for r in result["robots"].values())   # both robots drove their plans
+    assert json.loads((out / "result.json").read_text())["setting"] == setting
+    assert (out / "COMPLETE").exists()
+    if not live:
+        assert result["priority_waypoints_used"] == 0
+
+
+def test_live_finds_the_target_and_stops(tmp_path, easy_world):
+    mission = _mission(tmp_path, "live", world=easy_world, name="easy")
+    out = tmp_path / "run"
+    result = run_mission(mission, seed=0, initial_condition=0, targets=0, out_dir=out, time_limit=200.0)
+    assert result["success"] and result["end_reason"] == "all_targets_found"
+    assert result["end_time"] < 200.0
+    assert [d["target"] for d in result["detections"]] == ["Hall Open Floor"]
+    for f in ("result.json", "trajectory.png", "entropy.png", "COMPLETE"):
+        assert (out / f).exists(), f
+    assert any((out / "bag").glob("*.mcap"))
+
+
+def test_fallen_robot_is_reported_and_survivor_replanned(tmp_path):
+    mission = _mission(tmp_path, "live_realloc", {"a1": {"fall_hazard_per_m": 0.5}}, name="falls")
+    result = run_mission(mission, seed=2, time_limit=40.0, plots=False, bag=False)
+    failures = {f["robot"]: f["reason"] for f in result["robot_failures"]}
+    assert failures == {"a1": "fell"}
+    assert result["robots"]["a1"]["status"] == "failed" and result["robots"]["hsr"]["status"] != "failed"
+    assert result["replans"] >= 1                                   # reallocation of a1's unfinished work
+    assert result["robots"]["hsr"]["path_length"] > result["robots"]["a1"]["path_length"]
+
+
+def test_team_failure_ends_the_mission_early(tmp_path):
+    mission = _mission(tmp_path, "lidar_cpp", {"a1": {"fall_hazard_per_m": 2.0}, "hsr": {"freeze_at": 3.0}},
+                       name="doomed")
+    result = run_mission(mission, seed=0, time_limit=120.0, plots=False, bag=False)
+    assert result["end_reason"] == "team_failed" and result["end_time"] < 30.0
+    reasons = {f["robot"]: f["reason"] for f in result["robot_failures"]}
+    assert reasons == {"a1": "fell", "hsr": "comms_lost"}
+    assert not result["success"]
+    assert result["failure_mode"] in ("A1 Locomotion Failure", "HSR Navigation Failure", "Path Failure")
+
+
+def test_cli_run_is_reproducible_from_the_seed(tmp_path, capsys):
+    out = tmp_path / "cli"
+    assert cli_main(["run", "live", "--seed", "4", "--time-limit", "8", "--out", str(out), "--quiet",
+                     "--robot", "hsr=sim"]) == 0
+    printed = capsys.readouterr().out
+    assert f"results written to {out}" in printed
+    first = json.loads((out / "result.json").read_text())
+    again = run_mission("live", seed=4, time_limit=8.0, plots=False, bag=False)
+    assert again["robots"]["a1"]["path_length"] == first["robots"]["a1"]["path_length"]
+    assert again["robots"]["hsr"]["path_length"] == first["robots"]["hsr"]["path_length"]
+
+
+def test_cli_run_rejects_bad_initial_condition(capsys):
+    assert cli_main(["run", "live", "--initial-condition", "7", "--quiet"]) == 2
+    err = capsys.readouterr().err
+    assert "initial condition 7 does not exist" in err and "Traceback" not in err
