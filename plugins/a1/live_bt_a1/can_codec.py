@@ -6,6 +6,7 @@ a mode that has no name) is counted by kind and ignored: a noisy bus must never 
 
 from __future__ import annotations
 
+import math
 from collections import Counter
 from pathlib import Path
 from typing import Any
@@ -21,6 +22,7 @@ FAULT_MOTOR_OVERTEMP = 1 << 1
 FAULT_JOINT = 1 << 2
 FAULT_LOW_BATTERY = 1 << 3
 FAULT_WATCHDOG = 1 << 4
+ALL_FAULTS = FAULT_FELL | FAULT_MOTOR_OVERTEMP | FAULT_JOINT | FAULT_LOW_BATTERY | FAULT_WATCHDOG
 # Faults after which the base cannot walk on: the handle fails with reason fell.
 TERMINAL_FAULTS = FAULT_FELL | FAULT_MOTOR_OVERTEMP | FAULT_JOINT
 
@@ -33,6 +35,11 @@ class FrameCodec:
     def __init__(self, dbc_path: str | Path = DBC_PATH):
         self.db = cantools.database.load_file(str(dbc_path))
         self._by_id = {m.frame_id: m for m in self.db.messages}
+        # per frame id: (signal, lowest, highest accepted value (half a step of slack), named values or None)
+        self._checks = {m.frame_id: [(sg.name, (-math.inf if sg.minimum is None else sg.minimum - 0.5 * abs(sg.scale)),
+                                      (math.inf if sg.maximum is None else sg.maximum + 0.5 * abs(sg.scale)),
+                                      (set(int(k) for k in sg.choices) if sg.choices else None))
+                                     for sg in m.signals] for m in self.db.messages}
         self._ranges = {m.name: {s.name: (s.minimum, s.maximum) for s in m.signals} for m in self.db.messages}
         self.malformed: Counter[str] = Counter({k: 0 for k in MALFORMED_KINDS})
         self.received: Counter[str] = Counter()
@@ -69,14 +76,9 @@ class FrameCodec:
         except Exception:  # cantools raises several types on garbage; any of them means "ignore the frame"
             self.malformed["bad_frame"] += 1
             return None
-        for sig in m.signals:
-            v = values[sig.name]
-            half = 0.5 * abs(sig.scale)
-            if (sig.minimum is not None and v < sig.minimum - half) or (sig.maximum is not None and
-                                                                        v > sig.maximum + half):
-                self.malformed["out_of_range"] += 1
-                return None
-            if sig.choices and int(v) not in sig.choices:
+        for sig_name, lo, hi, choices in self._checks[m.frame_id]:
+            v = values[sig_name]
+            if v < lo or v > hi or (choices is not None and int(v) not in choices):
                 self.malformed["out_of_range"] += 1
                 return None
         self.received[m.name] += 1

@@ -80,8 +80,10 @@ class A1BaseEmulator:
 
     def inject_fault(self, bits: int) -> None:
         """Set fault bits (see can_codec FAULT_*); terminal ones put the base in mode FAULT."""
-        from .can_codec import TERMINAL_FAULTS
+        from .can_codec import ALL_FAULTS, TERMINAL_FAULTS
 
+        if int(bits) & ~ALL_FAULTS:
+            raise ValueError(f"unknown A1 fault bits {int(bits) & ~ALL_FAULTS:#x}; known: {ALL_FAULTS:#x}")
         with self._lock:
             self.faults |= int(bits)
             if self.faults & TERMINAL_FAULTS and self.mode != "FALLEN":
@@ -184,7 +186,7 @@ class A1BaseEmulator:
             self._seq = (self._seq + 1) % 256
         if self._due("status", c.status_rate, now):
             out.append(self.codec.encode("A1_Status", {"mode": self.codec.mode_value(self.mode),
-                                                       "faults": self.faults, "battery": c.battery}))
+                                                       "faults": self.faults, "battery": c.battery}, clamp=True))
         if not self.silent_heartbeat and self._due("heartbeat", c.heartbeat_rate, now):
             out.append(self.codec.encode("A1_BaseHeartbeat", {"counter": self._hb}, clamp=True))
             self._hb = (self._hb + 1) % 256
