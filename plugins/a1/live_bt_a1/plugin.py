@@ -132,8 +132,13 @@ class A1Plugin(RobotPlugin):
             params.can = {**params.can, "channel": f"live_bt-{name}-{uuid.uuid4().hex[:8]}"}
         if params.adapter == "can" and self._wants_emulator(params):
             self.emulator = self._start_emulator(params, context)
-        self.adapter = adapter if adapter is not None else make_adapter(params.adapter, self._adapter_config(),
-                                                                        context)
+        try:
+            self.adapter = adapter if adapter is not None else make_adapter(params.adapter, self._adapter_config(),
+                                                                            context)
+        except BaseException:
+            if self.emulator is not None:
+                self.emulator.close()
+            raise
         self._lock = threading.RLock()
         self._handle: A1NavigationHandle | None = None
         self.outcomes: Counter[str] = Counter()   # goals by outcome: "succeeded", "failed:stuck", ...
