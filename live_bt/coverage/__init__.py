@@ -4,9 +4,11 @@ Entry points: ``plan_coverage``, ``replan_coverage``, ``oracle_plan``, ``baselin
 list of ``RobotSpec`` and every planner returns a ``TeamPlan`` of per-robot ``RobotPlan``s.
 """
 
+from .baseline import baseline_plan
+from .oracle import oracle_plan
 from .planner import SETTINGS, PlannerOptions, plan_coverage, replan_coverage
 from .routing import RoutingOptions
 from .team import RobotPlan, RobotSpec, TeamPlan
 
 __all__ = ["SETTINGS", "PlannerOptions", "RobotPlan", "RobotSpec", "RoutingOptions", "TeamPlan",
-           "plan_coverage", "replan_coverage"]
+           "baseline_plan", "oracle_plan", "plan_coverage", "replan_coverage"]

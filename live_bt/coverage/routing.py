@@ -52,7 +52,14 @@ def solve_min_makespan(start_costs: np.ndarray, costs: np.ndarray, speeds: np.nd
     return _vrp_routes(start_costs, costs, speeds, options, objective)
 
 
-def _vrp_routes(start_costs, costs, speeds, options: RoutingOptions, objective: str) -> list[list[int]]:
+def solve_with_groups(start_costs, costs, speeds, groups: np.ndarray, options: RoutingOptions | None = None,
+                      objective: str = "total") -> list[list[int]]:
+    """Routes that visit exactly one node of each group (``groups[j]`` = group of node j), for the oracle."""
+    return _vrp_routes(start_costs, costs, speeds, options or RoutingOptions(), objective, groups)
+
+
+def _vrp_routes(start_costs, costs, speeds, options: RoutingOptions, objective: str,
+                groups: np.ndarray | None = None) -> list[list[int]]:
     """All robots in one OR-Tools model with the makespan as the global span cost (or summed lengths)."""
     v_count, n = start_costs.shape
     big = int(1e9)
@@ -84,6 +91,9 @@ def _vrp_routes(start_costs, costs, speeds, options: RoutingOptions, objective: 
         banned = [v for v in range(v_count) if not np.isfinite(start_costs[v, j])]
         if banned:
             routing.VehicleVar(manager.NodeToIndex(j)).RemoveValues(banned)
+    if groups is not None:
+        for gid in np.unique(groups):
+            routing.AddDisjunction([manager.NodeToIndex(int(j)) for j in np.nonzero(groups == gid)[0]])
     params = pywrapcp.DefaultRoutingSearchParameters()
     params.first_solution_strategy = routing_enums_pb2.FirstSolutionStrategy.PARALLEL_CHEAPEST_INSERTION
     if options.guided:
