@@ -125,6 +125,23 @@ def test_fall_topic_fails_with_fell_and_silence_stops(ros_rig):
     assert h.status is NavStatus.FAILED and h.reason is FailureReason.FELL
 
 
+def test_non_finite_odometry_is_counted_and_ignored(ros_rig):
+    robot, base, run = ros_rig
+    run(2.0, until=lambda: robot.pose() is not None)
+    good = robot.pose().pose
+    bad = base.Odometry()
+    bad.pose.pose.position.x = float("nan")
+    bad.pose.pose.orientation.w = 1.0
+    zero_q = base.Odometry()
+    zero_q.pose.pose.orientation.w = 0.0  # all-zero quaternion: not a rotation
+    for _ in range(3):
+        base.odom_pub.publish(bad)
+        base.odom_pub.publish(zero_q)
+    run(2.0, publish=False, until=lambda: robot.adapter.counters()["malformed"] >= 6)
+    assert robot.adapter.counters()["malformed"] == 6
+    assert robot.pose().pose == good
+
+
 def test_quaternion_yaw_and_config_errors():
     for yaw in (-3.0, -1.0, 0.0, 0.5, 3.1):
         assert yaw_from_quaternion(0.0, 0.0, math.sin(yaw / 2), math.cos(yaw / 2)) == pytest.approx(yaw)
