@@ -116,3 +116,49 @@ def _densify(path: np.ndarray, step: float) -> np.ndarray:
         n = max(1, int(np.hypot(*(b - a)) / step))
         out.append(a + (b - a) * (np.arange(1, n + 1) / n)[:, None])
     return np.vstack(out)
+
+
+def _exact_fraction(cam: np.ndarray, samples: np.ndarray, occ: np.ndarray, max_range: float) -> float:
+    """Reference: share of samples whose straight segment to the camera crosses no occluder."""
+    seen = 0
+    for s in samples:
+        if np.hypot(*(s - cam)) > max_range:
+            continue
+        p, r = cam, s - cam
+        q, e = occ[:, :2], occ[:, 2:] - occ[:, :2]
+        den = r[0] * e[:, 1] - r[1] * e[:, 0]
+        with np.errstate(divide="ignore", invalid="ignore"):
+            t = ((q[:, 0] - p[0]) * e[:, 1] - (q[:, 1] - p[1]) * e[:, 0]) / den
+            u = ((q[:, 0] - p[0]) * r[1] - (q[:, 1] - p[1]) * r[0]) / den
+        seen += not ((np.abs(den) > 1e-12) & (t > 0) & (t < 1) & (u >= 0) & (u <= 1)).any()
+    return seen / len(samples)
+
+
+def test_visible_fraction_agrees_with_exact_line_of_sight(world):
+    rng = np.random.default_rng(7)
+    params = VisibilityParams()
+    for name in ("Behind Fridge", "Kitchen Island", "Living Room Rug"):
+        t = world.targets[name]
+        occ, poly = world.all_segments([name]), world.target_polygon(name)
+        cams = np.column_stack([t.x + rng.uniform(-4, 4, 100), t.y + rng.uniform(-4, 4, 100)])
+        fast = visible_fraction(cams, poly, occ, params)
+        samples = outline_samples(poly, params.sample_spacing)
+        exact = np.array([_exact_fraction(c, samples, occ, params.camera_range) for c in cams])
+        assert np.mean(np.abs(fast - exact) <= 0.05) >= 0.97, name
+        assert np.mean((fast >= params.min_visible) == (exact >= params.min_visible)) >= 0.98, name
+        assert (exact > 0).any() and (exact == 0).any(), name  # the sample of cameras has both cases
+
+
+def test_reachable_free_stops_at_a_doorway_narrower_than_the_robot():
+    from live_bt.maps.convert import rasterize
+    from live_bt.visibility import reachable_free
+
+    def two_rooms(door: float) -> np.ndarray:
+        lo, hi = 4.0 - door / 2, 4.0 + door / 2
+        return np.array([[0, 0, 12, 0], [12, 0, 12, 8], [12, 8, 0, 8], [0, 8, 0, 0], [6, 0, 6, lo], [6, hi, 6, 8]])
+
+    for door, connected in ((0.5, False), (1.0, True)):
+        grid = rasterize(two_rooms(door), 0.05)
+        reach = reachable_free(grid, 0.3, np.array([[2.0, 4.0]]))
+        (r,), (c,) = grid.world_to_cell(np.array([[10.0, 4.0]]))
+        assert bool(reach[r, c]) == connected, door
