@@ -63,23 +63,50 @@ def cast_rays_reference(segments, x: float, y: float, angles, range_min: float =
 # ------------------------------------------------------------------------------------------------
 
 @njit(cache=True)
-def _sort_order(w: np.ndarray) -> np.ndarray:
-    """Permutation sorting wrapped angles ``w``; O(n) when they are a rotated ascending run (a scan)."""
-    n = w.shape[0]
+def _wrapped_order(angles, w, order):
+    """Wrap ``angles`` to [-pi, pi) into ``w`` and, if that is one ascending run rotated (any scan whose beams
+    increase over less than a turn), write the sorting permutation into ``order`` and return True."""
+    n = angles.shape[0]
+    for j in range(n):
+        a = angles[j]
+        w[j] = a - _TWO_PI * math.floor((a + math.pi) / _TWO_PI)
     descents = 0
     cut = 0
-    for i in range(n - 1):
-        if w[i + 1] < w[i]:
+    for j in range(n - 1):
+        if w[j + 1] < w[j]:
             descents += 1
-            cut = i + 1
-    if descents == 0:
-        return np.arange(n)
-    if descents == 1 and w[n - 1] <= w[0]:
-        order = np.empty(n, dtype=np.int64)
-        for i in range(n):
-            order[i] = (cut + i) % n
-        return order
-    return np.argsort(w, kind="mergesort")
+            cut = j + 1
+    if descents > 1 or (descents == 1 and w[n - 1] > w[0]):
+        return False
+    for j in range(n):
+        order[j] = (cut + j) % n
+    return True
+
+
+@njit(cache=True)
+def _lower_bound(a, v):
+    """First index i with a[i] >= v (a ascending)."""
+    lo, hi = 0, a.shape[0]
+    while lo < hi:
+        mid = (lo + hi) >> 1
+        if a[mid] < v:
+            lo = mid + 1
+        else:
+            hi = mid
+    return lo
+
+
+@njit(cache=True)
+def _upper_bound(a, v):
+    """First index i with a[i] > v (a ascending)."""
+    lo, hi = 0, a.shape[0]
+    while lo < hi:
+        mid = (lo + hi) >> 1
+        if a[mid] <= v:
+            lo = mid + 1
+        else:
+            hi = mid
+    return lo
 
 
 @njit(cache=True)
@@ -98,14 +125,10 @@ def _test_range(j0, j1, k, ax, ay, ex, ey, dxs, dys, rmin, rmax, best_t, best_i)
 
 
 @njit(cache=True)
-def _cast_one(seg, x, y, angles, rmin, rmax, out_r, out_i):
-    """Cast beams at world ``angles`` from (x, y); writes ranges and segment indices into out_r / out_i."""
+def _cast_sorted(seg, x, y, angles, w, order, rmin, rmax, out_r, out_i):
+    """Cast beams at world ``angles`` from (x, y), given wrapped angles ``w`` and the permutation ``order``
+    sorting them; writes ranges and segment indices into out_r / out_i (in the beams' own order)."""
     n = angles.shape[0]
-    w = np.empty(n)
-    for j in range(n):
-        a = angles[j]
-        w[j] = a - _TWO_PI * math.floor((a + math.pi) / _TWO_PI)  # wrap to [-pi, pi)
-    order = _sort_order(w)
     sa = np.empty(n)
     dxs = np.empty(n)
     dys = np.empty(n)
@@ -156,14 +179,12 @@ def _cast_one(seg, x, y, angles, rmin, rmax, out_r, out_i):
             lo += _TWO_PI
             hi += _TWO_PI
         if hi <= math.pi:
-            j0 = np.searchsorted(sa, lo)
-            j1 = np.searchsorted(sa, hi, side="right")
-            _test_range(j0, j1, k, ax, ay, ex, ey, dxs, dys, rmin, rmax, best_t, best_i)
-        else:
-            j0 = np.searchsorted(sa, lo)
-            _test_range(j0, n, k, ax, ay, ex, ey, dxs, dys, rmin, rmax, best_t, best_i)
-            j1 = np.searchsorted(sa, hi - _TWO_PI, side="right")
-            _test_range(0, j1, k, ax, ay, ex, ey, dxs, dys, rmin, rmax, best_t, best_i)
+            _test_range(_lower_bound(sa, lo), _upper_bound(sa, hi), k, ax, ay, ex, ey, dxs, dys, rmin, rmax,
+                        best_t, best_i)
+        else:  # the interval wraps through +-pi
+            _test_range(_lower_bound(sa, lo), n, k, ax, ay, ex, ey, dxs, dys, rmin, rmax, best_t, best_i)
+            _test_range(0, _upper_bound(sa, hi - _TWO_PI), k, ax, ay, ex, ey, dxs, dys, rmin, rmax,
+                        best_t, best_i)
     for j in range(n):
         o = order[j]
         if best_i[j] >= 0:
@@ -174,14 +195,27 @@ def _cast_one(seg, x, y, angles, rmin, rmax, out_r, out_i):
 
 
 @njit(cache=True)
+def _cast_run(seg, x, y, angles, rmin, rmax, out_r, out_i, w):
+    """One cast when the beams form a rotated ascending run; False (nothing cast) otherwise."""
+    order = np.empty(angles.shape[0], dtype=np.int64)
+    if not _wrapped_order(angles, w, order):
+        return False
+    _cast_sorted(seg, x, y, angles, w, order, rmin, rmax, out_r, out_i)
+    return True
+
+
+@njit(cache=True)
 def _cast_many(seg, poses, local_angles, rmin, rmax, out_r, out_i):
-    """Scans from every pose (P, 3) at ``local_angles`` (B,) relative to the pose's yaw: out (P, B)."""
+    """Scans from every pose (P, 3) at ascending ``local_angles`` (B,) spanning less than a turn: out (P, B)."""
     n = local_angles.shape[0]
     world = np.empty(n)
+    w = np.empty(n)
+    order = np.empty(n, dtype=np.int64)
     for p in range(poses.shape[0]):
         for j in range(n):
             world[j] = poses[p, 2] + local_angles[j]
-        _cast_one(seg, poses[p, 0], poses[p, 1], world, rmin, rmax, out_r[p], out_i[p])
+        _wrapped_order(world, w, order)
+        _cast_sorted(seg, poses[p, 0], poses[p, 1], world, w, order, rmin, rmax, out_r[p], out_i[p])
 
 
 def _check_ranges(range_min: float, range_max: float) -> tuple[float, float]:
@@ -209,7 +243,10 @@ class RayCaster:
         out_r = np.empty(len(angles))
         out_i = np.empty(len(angles), dtype=np.int64)
         if len(angles):
-            _cast_one(self.segments, float(x), float(y), angles, rmin, rmax, out_r, out_i)
+            w = np.empty(len(angles))
+            if not _cast_run(self.segments, float(x), float(y), angles, rmin, rmax, out_r, out_i, w):
+                order = np.argsort(w, kind="stable")  # beams in no particular order: sort them here
+                _cast_sorted(self.segments, float(x), float(y), angles, w, order, rmin, rmax, out_r, out_i)
         return out_r, out_i
 
     def cast_scans(self, poses, local_angles, range_min: float = 0.0,
@@ -220,8 +257,13 @@ class RayCaster:
         local = np.ascontiguousarray(np.asarray(local_angles, dtype=np.float64).ravel())
         out_r = np.empty((len(poses), len(local)))
         out_i = np.empty((len(poses), len(local)), dtype=np.int64)
-        if out_r.size:
+        if not out_r.size:
+            return out_r, out_i
+        if np.all(np.diff(local) >= 0) and local[-1] - local[0] < _TWO_PI:
             _cast_many(self.segments, poses, local, rmin, rmax, out_r, out_i)
+        else:
+            for p, (x, y, yaw) in enumerate(poses):
+                out_r[p], out_i[p] = self.cast(x, y, yaw + local, rmin, rmax)
         return out_r, out_i
 
 
