@@ -1,0 +1,164 @@
+"""Executive overhead: YAML-built tree + runtime bookkeeping vs an equivalent hand-built py_trees tree,
+and the cost of one behavior-tree tick of the whole team during a real simulated mission.
+
+Goals (issue 6): the executive adds <= 20% per tick over the hand-built tree; one full mission tick
+of the whole team (every robot's tree, status and plan bookkeeping) costs < 0.5 ms. Medians.
+Run: .venv/bin/python benchmarks/executive_overhead.py
+"""
+
+from __future__ import annotations
+
+import statistics
+import sys
+import time
+from pathlib import Path
+
+import py_trees
+from py_trees.common import Status
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT / "tests"))
+
+from executive_fakes import FakeRobot, FakeServer  # noqa: E402
+
+from live_bt.bt.context import RobotContext  # noqa: E402
+from live_bt.clock import SimClock  # noqa: E402
+from live_bt.mission.loader import load_mission  # noqa: E402
+from live_bt.mission.robot_runtime import RobotRuntime  # noqa: E402
+from live_bt.mission.tree_spec import build_tree  # noqa: E402
+from live_bt.robot import NavStatus  # noqa: E402
+from live_bt.waypoint_manager import WaypointManager  # noqa: E402
+
+TICKS = 20000
+REPEATS = 7
+
+
+class _NullLog:
+    def plan(self, *a): pass
+    def robot_status(self, *a): pass
+
+
+class _Cond(py_trees.behaviour.Behaviour):
+    def __init__(self, name, fn):
+        super().__init__(name)
+        self.fn = fn
+
+    def update(self):
+        return Status.SUCCESS if self.fn() else Status.FAILURE
+
+
+class _Follow(py_trees.behaviour.Behaviour):
+    """What a user would hand-write: keep a navigation goal running, next waypoint on success."""
+
+    def __init__(self, robot, waypoints):
+        super().__init__("FollowCoverage")
+        self.robot, self.waypoints, self.i, self.handle = robot, waypoints, 0, None
+
+    def update(self):
+        if self.handle is None:
+            self.handle = self.robot.navigate(self.waypoints[self.i])
+        s = self.handle.status
+        if s is NavStatus.RUNNING:
+            return Status.RUNNING
+        self.handle = None
+        if s is NavStatus.SUCCEEDED:
+            self.i += 1
+            return Status.SUCCESS if self.i >= len(self.waypoints) else Status.RUNNING
+        return Status.FAILURE
+
+    def terminate(self, new_status):
+        if new_status == Status.INVALID and self.handle is not None:
+            self.handle.cancel()
+            self.handle = None
+
+
+def hand_built(robot, server, wpm, waypoints):
+    """The shipped tree's shape with stock py_trees composites and hand-written leaves."""
+    S, Sel = py_trees.composites.Sequence, py_trees.composites.Selector
+    inspect = S("Inspection", memory=False, children=[
+        _Cond("RegionAvailable", lambda: wpm.has_priority), py_trees.behaviours.Failure("InspectRegion")])
+    preempt = Sel("InspectOrCover", memory=False, children=[inspect, _Follow(robot, waypoints)])
+    recoveries = Sel("Recoveries", memory=False, children=[py_trees.behaviours.Success("BackUp")])
+    recovery = Sel("RecoverNavigation", memory=False, children=[preempt, recoveries])
+    search = S("Search", memory=False, children=[_Cond("RobotHealthy", robot.healthy), recovery])
+    return Sel("Mission", memory=False, children=[_Cond("AllTargetsFound", server.done), search,
+                                                   py_trees.behaviours.Success("ReportFailure")])
+
+
+def setup():
+    clock = SimClock()
+    robot = FakeRobot("r1", clock, auto=False)          # goals stay running: the steady state of a mission
+    server = FakeServer()
+    server.set_plan("r1", [(float(i), 0.0, 0.0) for i in range(50)])
+    return clock, robot, server
+
+
+def per_tick(fn, ticks=TICKS) -> float:
+    runs = []
+    for _ in range(REPEATS):
+        t0 = time.perf_counter()
+        for _ in range(ticks):
+            fn()
+        runs.append((time.perf_counter() - t0) / ticks)
+    return statistics.median(runs)
+
+
+def overhead() -> tuple[float, float]:
+    mission = load_mission("live", load_world=False)
+    clock, robot, server = setup()
+    ctx = RobotContext("r1", robot, clock, WaypointManager(20.0), server)
+    server.healthy_robots = lambda: ["r1"]
+    rt = RobotRuntime("r1", robot, ctx, build_tree(mission.tree, ctx), server, _NullLog())
+    exe = per_tick(lambda: rt.tick(0.0))
+    clock2, robot2, server2 = setup()
+    wpm2 = WaypointManager(20.0)
+    root = hand_built(robot2, server2, wpm2, server2.plans["r1"].waypoints)
+    hand = per_tick(root.tick_once)
+    return exe, hand
+
+
+def mission_team_tick(sim_seconds: float = 60.0) -> dict[str, float]:
+    """Median cost of one team tick (all trees), one localization step and one sim step in the `live` mission."""
+    from live_bt.runner import prepare_run
+
+    run = prepare_run("live", time_limit=sim_seconds)
+    tree_t, loc_t, sim_t = [], [], []
+    orig_advance = run.clock.advance
+    while run.clock.now() < sim_seconds:
+        now = run.clock.now()
+        if now + 1e-9 >= run.next_perception:
+            run.next_perception += run.perception_period
+            t0 = time.perf_counter()
+            for rt in run.runtimes:
+                rt.localize(now)
+            run.server.check_heartbeats(now)
+            loc_t.append(time.perf_counter() - t0)
+        t0 = time.perf_counter()
+        for rt in run.runtimes:
+            rt.tick(now)
+        tree_t.append(time.perf_counter() - t0)
+        t0 = time.perf_counter()
+        orig_advance(run.dt)
+        sim_t.append(time.perf_counter() - t0)
+    run.close()
+    return {"team_tick": statistics.median(tree_t), "localization": statistics.median(loc_t),
+            "sim_step": statistics.median(sim_t), "robots": len(run.runtimes)}
+
+
+def main() -> None:
+    exe, hand = overhead()
+    ratio = exe / hand - 1.0
+    print(f"per-robot tick, shipped tree built from YAML + runtime bookkeeping: {exe * 1e6:.1f} us (median)")
+    print(f"per-robot tick, equivalent hand-built py_trees tree:               {hand * 1e6:.1f} us (median)")
+    print(f"executive overhead over hand-built: {ratio * 100:+.1f} % (goal <= +20 %)")
+    m = mission_team_tick()
+    print(f"live mission in simulation, {m['robots']} robots, medians over 60 s of mission time:")
+    print(f"  team tick (every robot's tree + bookkeeping): {m['team_tick'] * 1e3:.3f} ms (goal < 0.5 ms)")
+    print(f"  localization step of the team (perception + server): {m['localization'] * 1e3:.3f} ms")
+    print(f"  simulator step: {m['sim_step'] * 1e3:.3f} ms")
+    print(f"executive_overhead_pct: {ratio * 100:.1f} %")
+    print(f"team_tick: {m['team_tick'] * 1e3:.3f} ms")
+
+
+if __name__ == "__main__":
+    main()
