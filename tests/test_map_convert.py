@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from hypothesis import assume, given, settings
+from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy.ndimage import label
 
@@ -88,9 +88,9 @@ def test_traversal_cells_are_exactly_the_cells_the_segment_crosses(x0, y0, x1, y
 def test_closed_rasterized_polygon_does_not_leak(seed, res):
     """An 8-connected flood from inside a rasterized closed polygon never reaches the outside."""
     rng = np.random.default_rng(seed)
-    k = rng.integers(3, 8)
-    ang = np.sort(rng.uniform(0, 2 * np.pi, k))
-    assume(np.diff(np.append(ang, ang[0] + 2 * np.pi)).max() < 0.9 * np.pi)  # the origin is inside
+    k = int(rng.integers(5, 10))
+    # jittered angles: gaps under 0.6 pi, so the origin is inside and well over a cell diagonal from every edge
+    ang = 2 * np.pi * (np.arange(k) + rng.uniform(-0.25, 0.25, k)) / k
     rad = rng.uniform(1.0, 3.0, k)
     pts = np.column_stack([rad * np.cos(ang), rad * np.sin(ang)])
     segs = np.hstack([pts, np.roll(pts, -1, axis=0)])
