@@ -408,3 +408,48 @@ def test_no_base_on_the_bus_means_no_pose_no_motion_and_comms_lost():
 def test_hardware_interface_needs_a_channel():
     with pytest.raises(ValueError, match="channel"):
         CanConfig.from_dict({"interface": "socketcan"})
+
+
+class BoxWorld(WallWorld):
+    """WallWorld's grid plus the segments a sensor sees: the 6 m x 6 m room and the wall at x = 3 m."""
+
+    targets = {}
+
+    def all_segments(self, target_names=()):
+        return np.array([[0, 0, 6, 0], [6, 0, 6, 6], [6, 6, 0, 6], [0, 6, 0, 0], [3, 0, 3, 4.5]], dtype=float)
+
+
+def test_emulated_lidar_reads_the_world_at_the_base_pose():
+    from live_bt.robot import LidarModel
+
+    model = RobotModel(kind="a1", footprint_radius=0.3, max_linear_speed=0.6,
+                       lidar=LidarModel(fov=math.radians(270), beams=271, range_max=10.0, noise_std=0.0, dropout=0.0,
+                                        rate=10.0))
+    clock = SimClock()
+    robot = load_plugin("a1")("a1", model, {"start": [1.5, 1.0, 0.0]}, PluginContext(clock=clock, world=BoxWorld()))
+    try:
+        assert robot.scan() is None
+        clock.advance(DT)
+        s1 = robot.scan()
+        # beam 135 looks along +x (wall at x = 3), beam 225 along +y (wall at y = 6), beam 45 along -y (y = 0)
+        assert s1.ranges[135] == pytest.approx(1.5, abs=1e-4)
+        assert s1.ranges[225] == pytest.approx(5.0, abs=1e-4)
+        assert s1.ranges[45] == pytest.approx(1.0, abs=1e-4)
+        for _ in range(5):
+            clock.advance(DT)
+        assert robot.scan() is s1, "10 Hz: no new scan within 0.1 s"
+        h = robot.navigate(Pose2D(2.0, 1.0, 0.0))
+        for _ in range(500):
+            clock.advance(DT)
+            if h.status.done:
+                break
+        assert h.status is NavStatus.SUCCEEDED
+        s2 = robot.scan()
+        assert s2.stamp > s1.stamp
+        assert s2.ranges[135] == pytest.approx(3.0 - robot.pose().pose.x, abs=0.01)
+    finally:
+        robot.close()
+    with pytest.raises(ValueError, match="lidar"):
+        load_plugin("a1")("a1", model, {"lidar": "emulated", "emulator": False}, PluginContext(clock=SimClock()))
+    with pytest.raises(ValueError, match="lidar"):
+        load_plugin("a1")("a1", model, {"lidar": "velodyne"}, PluginContext(clock=SimClock()))

@@ -11,6 +11,7 @@ from __future__ import annotations
 import math
 import threading
 import uuid
+import zlib
 from collections import Counter
 from dataclasses import dataclass, field
 from typing import Any
@@ -55,6 +56,8 @@ class A1Params:
     goal_timeout: float | None = None     # s per goal before it fails with timeout (None: no limit)
     plan_resolution: float = 0.1          # m per cell of the planning grid
     inflation: float | None = None        # m; default: the model's footprint radius
+    lidar: str = "auto"                   # "emulated": scans ray cast at the emulated base's pose; "none";
+    #                                       "auto": emulated when the base is emulated and the run has a world
 
     def __post_init__(self):
         if self.adapter not in ADAPTERS:
@@ -65,6 +68,8 @@ class A1Params:
                     isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) for v in start):
                 raise ValueError(f"A1 'start' must be [x, y] or [x, y, yaw] in metres/radians, got {self.start!r}")
             self.start = Pose2D(*map(float, start))
+        if self.lidar not in LIDAR_SOURCES:
+            raise ValueError(f"A1 'lidar' must be one of {list(LIDAR_SOURCES)}, got {self.lidar!r}")
         for key in ("can", "ros2", "carrot"):
             if not isinstance(getattr(self, key), dict):
                 raise ValueError(f"A1 '{key}' must be a mapping, got {getattr(self, key)!r}")
@@ -82,6 +87,9 @@ class A1Params:
     @classmethod
     def from_dict(cls, data: dict[str, Any] | None) -> A1Params:
         return from_mapping(cls, data, "params")
+
+
+LIDAR_SOURCES = ("auto", "emulated", "none")
 
 
 class A1NavigationHandle(NavigationHandle):
@@ -133,6 +141,7 @@ class A1Plugin(RobotPlugin):
         if params.adapter == "can" and self._wants_emulator(params):
             self.emulator = self._start_emulator(params, context)
         try:
+            self.lidar = self._lidar(context)
             self.adapter = adapter if adapter is not None else make_adapter(params.adapter, self._adapter_config(),
                                                                             context)
         except BaseException:
@@ -165,6 +174,19 @@ class A1Plugin(RobotPlugin):
             context.shared[key] = NavGrid(world.static_grid(self.params.plan_resolution), inflation)
         return context.shared[key]
 
+    def _lidar(self, context: PluginContext):
+        world, kind = context.world, self.params.lidar
+        usable = self.emulator is not None and hasattr(world, "all_segments")
+        if kind == "none" or (kind == "auto" and not usable):
+            return None
+        if not usable:
+            raise ValueError("A1 'lidar: emulated' needs the emulated base (emulator) and a world to ray cast on")
+        from .emulated_lidar import EmulatedLidar
+
+        targets = context.options.get("targets", list(getattr(world, "targets", {}) or {}))
+        rng = np.random.default_rng([int(context.seed), zlib.crc32(f"a1-lidar:{self.name}".encode())])
+        return EmulatedLidar(self.model.lidar, world.all_segments(list(targets)), rng)
+
     @staticmethod
     def _wants_emulator(params: A1Params) -> bool:
         if params.emulator is None:  # auto: nothing but an emulator can be on the far side of a virtual bus
@@ -188,7 +210,8 @@ class A1Plugin(RobotPlugin):
         return PoseEstimate(self.start.compose(Pose2D(odom.x, odom.y, odom.yaw)), odom.stamp, "map")
 
     def scan(self) -> LaserScan | None:
-        return None  # the A1's lidar driver publishes on its own; this plugin drives the base
+        """The emulated lidar's latest scan; None on the robot (its lidar driver publishes on its own)."""
+        return None if self.lidar is None else self.lidar.last
 
     def detections(self) -> list[Detection]:
         return []
@@ -281,6 +304,9 @@ class A1Plugin(RobotPlugin):
             est = self.pose()
             if est is not None:
                 self._track_length(est.pose)
+            if self.lidar is not None and self.lidar.due(now):
+                emu = self.emulator
+                self.lidar.scan(self.start.compose(Pose2D(emu.x, emu.y, emu.yaw)), now)
             want = (0.0, 0.0, 0.0)
             if handle is not None and handle.status is NavStatus.RUNNING:
                 want = self._drive(handle, est, now, link)
