@@ -163,4 +163,6 @@ def test_default_trial_passes_only_mission_seed_ic_and_targets(tmp_path, monkeyp
 
     monkeypatch.setitem(sys.modules, "live_bt.runner", types.SimpleNamespace(run_mission=run_mission))
     harness.run_mission_trial(Trial("live_realloc", 2, 4, 7), tmp_path)
+    outputs = {k: seen.pop(k) for k in ("bag", "plots")}
     assert seen == {"mission": "live_realloc", "seed": 7, "initial_condition": 2, "targets": 4, "out_dir": tmp_path}
+    assert outputs == {"bag": False, "plots": True}   # output choices only, nothing the simulation reads

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import functools
 import os
 import shlex
 import sys
@@ -44,6 +45,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--settings", type=_settings, default=list(SETTINGS), help="comma list of settings")
     p.add_argument("--initial-conditions", type=_int_list, default=None, help="comma list of IC indices")
     p.add_argument("--target-sets", type=_int_list, default=None, help="comma list of target-set indices")
+    p.add_argument("--bags", action="store_true", help="also write each trial's MCAP bag (slower)")
     p.add_argument("--report-only", action="store_true", help="do not run trials; rebuild the report")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     return p
@@ -63,6 +65,8 @@ def main(argv: list[str] | None = None, trial_fn=run_mission_trial) -> int:
     out = Path(args.out)
     command = "live-bt bench " + " ".join(shlex.quote(a) for a in (argv if argv is not None else sys.argv[1:]))
     t0 = time.perf_counter()
+    if trial_fn is run_mission_trial and args.bags:
+        trial_fn = functools.partial(run_mission_trial, bag=True)
     res = run_bench(out, trials, trial_fn, jobs=jobs, progress=not args.no_progress and not args.report_only,
                     run_missing=not args.report_only)
     elapsed = time.perf_counter() - t0

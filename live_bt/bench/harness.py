@@ -51,12 +51,17 @@ def trial_grid(settings: Iterable[str], initial_conditions: Iterable[int], targe
             for s in settings]
 
 
-def run_mission_trial(trial: Trial, trial_dir: Path) -> dict:
-    """The default trial: the executive's run_mission on the setting's shipped mission."""
+def run_mission_trial(trial: Trial, trial_dir: Path, bag: bool = False, plots: bool = True) -> dict:
+    """The default trial: the executive's run_mission on the setting's shipped mission.
+
+    Only the mission (the setting's file), seed, initial condition and target set reach the simulation;
+    ``bag`` / ``plots`` choose which run outputs are written (bags are off by default: they cost more
+    time than the plots and a bench does not read them).
+    """
     from ..runner import run_mission
 
     return run_mission(trial.setting, seed=trial.seed, initial_condition=trial.initial_condition,
-                       targets=trial.target_set, out_dir=trial_dir)
+                       targets=trial.target_set, out_dir=trial_dir, bag=bag, plots=plots)
 
 
 def _load_result(trial_dir: Path) -> dict | None:

@@ -16,7 +16,7 @@ import shutil
 from pathlib import Path
 
 import numpy as np
-from rosbags.rosbag2 import StoragePlugin, Writer
+from rosbags.rosbag2 import CompressionFormat, CompressionMode, StoragePlugin, Writer
 from rosbags.typesys import Stores, get_typestore
 
 from ..geometry import Pose2D
@@ -105,8 +105,12 @@ class _Msgs:
         return self.T["visualization_msgs/msg/MarkerArray"](markers=markers)
 
 
-def write_bag(bag_dir: str | Path, log: RunLog) -> Path:
-    """Write ``log`` as a rosbag2 (MCAP) directory at ``bag_dir`` (replaced if it exists)."""
+def write_bag(bag_dir: str | Path, log: RunLog, compress: bool = True) -> Path:
+    """Write ``log`` as a rosbag2 (MCAP) directory at ``bag_dir`` (replaced if it exists).
+
+    ``compress``: zstd-compressed MCAP chunks (what ``ros2 bag record --storage-preset-profile zstd_fast``
+    writes; every MCAP reader handles it); search-map snapshots shrink about 50x.
+    """
     bag_dir = Path(bag_dir)
     if bag_dir.exists():
         shutil.rmtree(bag_dir)
@@ -140,7 +144,10 @@ def write_bag(bag_dir: str | Path, log: RunLog) -> Path:
         add(d.stamp, "/detections", "visualization_msgs/msg/MarkerArray", m.marker_array([mk]))
 
     messages.sort(key=lambda e: e[0])
-    with Writer(bag_dir, version=9, storage_plugin=StoragePlugin.MCAP) as writer:
+    writer = Writer(bag_dir, version=9, storage_plugin=StoragePlugin.MCAP)
+    if compress:
+        writer.set_compression(CompressionMode.STORAGE, CompressionFormat.ZSTD)  # zstd MCAP chunks
+    with writer:
         conns = {}
         for _, topic, mtype, _msg in messages:
             if topic not in conns:
