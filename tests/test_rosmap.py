@@ -154,7 +154,7 @@ def _errs(fn):
     (lambda t: t.replace("occupied_thresh: 0.65", "occupied_thresh: 1.5"), 5, "occupied_thresh", "0..1"),
     (lambda t: t.replace("image: m.pgm\n", ""), 0, "image", "required key missing"),
     (lambda t: t.replace("image: m.pgm", "image: other.pgm"), 1, "image", "not found"),
-    (lambda t: t.replace("image: m.pgm", "image: m.png"), 1, "image", "not supported"),
+    (lambda t: t.replace("image: m.pgm", "image: m.bmp"), 1, "image", "not supported"),
     (lambda t: t + "negate: 2\n", 7, "negate", "0 or 1"),
     (lambda t: t + "width: 5\n", 7, "width", "image m.pgm has 3"),
     (lambda t: t + "height: 1\n", 7, "height", "image m.pgm has 2"),
@@ -202,3 +202,25 @@ def test_raw_mode_needs_8_bit(tmp_path):
     y = write_map(tmp_path, [[0, 65535]], mode="raw", maxval=65535)
     err = _errs(lambda: load_ros_map(y))
     assert err.key == "mode" and err.location.line == 2
+
+
+def test_png_image_grey_and_alpha(tmp_path):
+    from matplotlib.image import imsave
+
+    pix = np.array([[0, 0, 0], [205, 254, 255]], dtype=np.uint8)
+    y = write_map(tmp_path, pix)
+    rgba = np.zeros((2, 3, 4))
+    rgba[..., :3] = (pix / 255.0)[..., None]
+    rgba[..., 3] = 1.0
+    imsave(tmp_path / "m.png", rgba)
+    y.write_text(y.read_text().replace("image: m.pgm", "image: m.png"))
+    np.testing.assert_array_equal(load_ros_map(y).data, load_ros_map(write_map(tmp_path, pix, name="p")).data)
+    # scale mode: a transparent pixel is unknown, whatever its colour
+    rgba[0, 1, 3] = 0.0
+    imsave(tmp_path / "m.png", rgba)
+    y.write_text(y.read_text().replace("mode: trinary", "mode: scale"))
+    g = load_ros_map(y)
+    assert g.data[1, 1] == -1 and g.data[1, 0] == 100 and g.data[0, 2] == 0
+    (tmp_path / "m.png").write_bytes(b"\x89PNG\r\n\x1a\nbroken")
+    err = _errs(lambda: load_ros_map(y))
+    assert err.location.file == str(tmp_path / "m.png") and "PNG" in str(err)

@@ -1,4 +1,4 @@
-"""Occupancy grids (as nav_msgs/OccupancyGrid) and the ROS map_server YAML + PGM format, read and write.
+"""Occupancy grids (as nav_msgs/OccupancyGrid) and the ROS map_server YAML + PGM (or PNG) format, read and write.
 
 Grid convention: ``data[row, col]`` int8, -1 unknown, 0 free, 100 occupied (scale/raw maps may hold
 values in between); row <-> y, col <-> x, row 0 at the origin; cell (r, c) has its centre at
@@ -340,8 +340,28 @@ def read_ros_map_yaml(yaml_path: str | Path) -> RosMapMeta:
     return RosMapMeta(image.strip(), resolution, origin_t, bool(negate), occ, free, mode)
 
 
-def pixels_to_cells(pixels: np.ndarray, maxval: int, meta: RosMapMeta) -> np.ndarray:
-    """map_server's pixel -> cell rule (image order in, grid order out: row 0 at the origin)."""
+def read_png(path: str | Path) -> tuple[np.ndarray, np.ndarray | None]:
+    """Grey shade (H, W) in 0..1 (mean of the colour channels) and alpha (or None) of a PNG, top row first."""
+    from matplotlib.image import imread
+
+    try:
+        img = np.asarray(imread(str(path), format="png"), dtype=float)
+    except Exception as e:  # noqa: BLE001 - any decoder failure is a bad image file
+        raise MapFormatError(f"cannot decode PNG image: {e}", SourceLocation(str(path))) from None
+    if img.ndim == 2:
+        return img, None
+    if img.ndim != 3 or img.shape[2] not in (2, 3, 4):
+        raise MapFormatError(f"unexpected PNG layout {img.shape}", SourceLocation(str(path)))
+    colour = img[..., :1] if img.shape[2] == 2 else img[..., :3]
+    alpha = img[..., -1] if img.shape[2] in (2, 4) else None
+    return colour.mean(axis=2), alpha
+
+
+def pixels_to_cells(pixels: np.ndarray, maxval: int, meta: RosMapMeta, alpha: np.ndarray | None = None) -> np.ndarray:
+    """map_server's pixel -> cell rule (image order in, grid order out: row 0 at the origin).
+
+    ``alpha`` (0..1, PNG only): in scale mode a pixel that is not opaque is unknown, as in Nav2.
+    """
     shade = pixels.astype(float) / float(maxval)
     occ = shade if meta.negate else 1.0 - shade
     out = np.full(pixels.shape, UNKNOWN, dtype=np.int8)
@@ -359,11 +379,13 @@ def pixels_to_cells(pixels: np.ndarray, maxval: int, meta: RosMapMeta) -> np.nda
             span = meta.occupied_thresh - meta.free_thresh
             scaled = np.rint((occ - meta.free_thresh) / span * 100.0) if span > 0 else np.full(occ.shape, 100.0)
             out[mid] = np.clip(scaled[mid], 0, 100).astype(np.int8)
+            if alpha is not None:
+                out[alpha < 1.0] = UNKNOWN
     return out[::-1].copy()
 
 
 def load_ros_map(yaml_path: str | Path) -> OccupancyGrid:
-    """Read a map_server map (YAML + PGM); any problem raises MapFormatError naming file and line/key."""
+    """Read a map_server map (YAML + PGM, or PNG); any problem raises MapFormatError naming file and line/key."""
     yaml_path = Path(yaml_path)
     meta = read_ros_map_yaml(yaml_path)
     image_path = Path(meta.image)
@@ -371,13 +393,20 @@ def load_ros_map(yaml_path: str | Path) -> OccupancyGrid:
         image_path = yaml_path.parent / image_path
     lines = _key_lines(yaml_path.read_text())
     suffix = image_path.suffix.lower()
-    if suffix not in (".pgm", ""):
-        raise MapFormatError(f"image format {suffix!r} not supported (only PGM P2/P5)",
+    if suffix not in (".pgm", ".png", ""):
+        raise MapFormatError(f"image format {suffix!r} not supported (PGM P2/P5 or PNG)",
                              SourceLocation(str(yaml_path), lines.get("image", 0)), key="image")
     if not image_path.is_file():
         raise MapFormatError(f"image file {str(image_path)!r} not found",
                              SourceLocation(str(yaml_path), lines.get("image", 0)), key="image")
-    pixels, maxval = read_pgm(image_path)
+    alpha = None
+    if suffix == ".png":
+        shade, alpha = read_png(image_path)
+        pixels, maxval = np.round(shade * 65535.0), 65535
+        if meta.mode == "raw":
+            pixels, maxval = np.round(shade * 255.0), 255
+    else:
+        pixels, maxval = read_pgm(image_path)
     raw = yaml.safe_load(yaml_path.read_text())
     for key, actual in (("width", pixels.shape[1]), ("height", pixels.shape[0])):
         if key in raw and raw[key] != actual:
@@ -386,7 +415,7 @@ def load_ros_map(yaml_path: str | Path) -> OccupancyGrid:
     if meta.mode == "raw" and maxval != 255:
         raise MapFormatError(f"mode raw needs an 8-bit image (maxval 255), image {image_path.name} has maxval {maxval}",
                              SourceLocation(str(yaml_path), lines.get("mode", 0)), key="mode")
-    data = pixels_to_cells(pixels, maxval, meta)
+    data = pixels_to_cells(pixels, maxval, meta, alpha)
     return OccupancyGrid(data, meta.resolution, Pose2D(*meta.origin))
 
 
