@@ -108,3 +108,30 @@ def test_cli_run_rejects_bad_initial_condition(capsys):
     assert cli_main(["run", "live", "--initial-condition", "7", "--quiet"]) == 2
     err = capsys.readouterr().err
     assert "initial condition 7 does not exist" in err and "Traceback" not in err
+
+
+def test_status_view_lines_and_terminal_frames():
+    import io
+
+    from live_bt.mission.status_view import StatusView
+
+    snap = {"mission": "live", "t": 12.5, "found": 1, "total": 2, "entropy": 1234.5,
+            "events": [(3.0, "a1: priority waypoint for region R1")],
+            "robots": [{"robot": "a1", "state": "inspecting", "node": "InspectRegion", "path_length": 4.25,
+                        "waypoint": 3, "waypoints": 21, "priority": 1, "regions": 2, "recoveries": 0,
+                        "failure": None}]}
+    plain = io.StringIO()
+    view = StatusView(plain, tty=False, line_period=30.0)
+    view.update(snap)
+    view.update(dict(snap, t=20.0))                  # within the line period: no second status line
+    lines = plain.getvalue().splitlines()
+    assert lines[0] == "[    3.0s] a1: priority waypoint for region R1"
+    assert lines[1].startswith("[   12.5s] targets 1/2  entropy 1234") and "a1: inspecting 4.2 m" in lines[1]
+    assert len(lines) == 2 and "\x1b" not in plain.getvalue()
+    term = io.StringIO()
+    tty = StatusView(term, tty=True, redraw_period=0.0)
+    tty.update(snap)
+    tty.update(dict(snap, t=13.0))
+    out = term.getvalue()
+    assert "InspectRegion" in out and "3/21" in out and "targets found 1/2" in out
+    assert "\x1b[4F" in out                          # the second frame redraws over the first (4 lines)
