@@ -453,3 +453,31 @@ def test_emulated_lidar_reads_the_world_at_the_base_pose():
         load_plugin("a1")("a1", model, {"lidar": "emulated", "emulator": False}, PluginContext(clock=SimClock()))
     with pytest.raises(ValueError, match="lidar"):
         load_plugin("a1")("a1", model, {"lidar": "velodyne"}, PluginContext(clock=SimClock()))
+
+
+def test_emulator_command_line_serves_a_host_on_wall_time(capsys):
+    import threading
+
+    from live_bt_a1.emulator import main
+
+    ch = channel()
+    host = CanBaseAdapter(CanConfig(channel=ch))
+    done = threading.Event()
+    t = threading.Thread(target=lambda: (main(["--channel", ch, "--duration", "1.0"]), done.set()), daemon=True)
+    t.start()
+    try:
+        import time
+
+        from live_bt.clock import WallClock
+
+        clock = WallClock()
+        while not done.is_set():
+            host.poll(clock.now())
+            host.send_velocity(0.3, 0.0, 0.0, clock.now())
+            time.sleep(0.02)
+        t.join(timeout=5)
+    finally:
+        host.close()
+    out = capsys.readouterr().out
+    assert "a1 emulator:" in out and "commands" in out
+    assert host.odometry() is not None and host.odometry().x > 0.0

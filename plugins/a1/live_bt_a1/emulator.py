@@ -204,3 +204,34 @@ class A1BaseEmulator:
             self.bus.shutdown()
         except Exception:  # already shut down
             pass
+
+
+def main(argv: list[str] | None = None) -> int:
+    """``python -m live_bt_a1.emulator --interface socketcan --channel vcan0``: an emulated base for demos."""
+    import argparse
+    import time
+
+    from live_bt.clock import WallClock
+
+    ap = argparse.ArgumentParser(prog="python -m live_bt_a1.emulator", description=main.__doc__)
+    ap.add_argument("--interface", default="virtual", help="python-can interface (socketcan, udp_multicast, ...)")
+    ap.add_argument("--channel", default="a1", help="python-can channel (vcan0, can0, a multicast group, ...)")
+    ap.add_argument("--duration", type=float, default=None, help="seconds to run (default: until interrupted)")
+    args = ap.parse_args(argv)
+    emu = A1BaseEmulator(args.interface, args.channel)
+    clock = WallClock()
+    emu.attach(clock)
+    t0 = time.monotonic()
+    try:
+        while args.duration is None or time.monotonic() - t0 < args.duration:
+            time.sleep(0.05)
+    except KeyboardInterrupt:
+        pass
+    finally:
+        emu.close()
+    print(f"a1 emulator: {emu.commands_received} commands, walked {emu.distance:.2f} m, mode {emu.mode}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
