@@ -2,7 +2,8 @@
 
 On AHG_Apartment (../shared/data/amrl_maps) with scans simulated by ray casting the map plus a few
 unmapped boxes, from poses along the map's navigation graph, 1 cm range noise, 0.5 s between scans.
-Goal: 2 ms per scan on one core (the UST-20LX's 40 Hz leaves 25 ms).
+Goal: 2 ms per scan on one core (the UST-20LX's 40 Hz leaves 25 ms); the last line is the median
+thread CPU time, which a busy shared machine does not inflate (wall-clock figures are printed too).
 Usage: python benchmarks/classifier_speed.py [--data DIR] [--n 300] [--seed 0]
 """
 
@@ -74,21 +75,23 @@ def main() -> None:
     classifier, regions = FeatureClassifier(vmap), InspectionRegions()
     for scan, pose in scans[:5]:  # warm up (compiled kernels, first KD-tree)
         regions.update(classifier.classify(scan, pose), search_map.camera_seen_at, scan.stamp)
-    total, classify_only, valid = [], [], []
+    total, classify_only, cpu, valid = [], [], [], []
     for scan, pose in scans[5:]:
-        t0 = time.perf_counter()
+        c0, t0 = time.thread_time(), time.perf_counter()
         c = classifier.classify(scan, pose)
         t1 = time.perf_counter()
         regions.update(c, search_map.camera_seen_at, scan.stamp)
-        t2 = time.perf_counter()
+        t2, c2 = time.perf_counter(), time.thread_time()
         total.append(t2 - t0)
         classify_only.append(t1 - t0)
+        cpu.append(c2 - c0)
         valid.append(len(c.labels))
     print(f"map {vmap.name}: {len(vmap.segments)} segments; {len(total)} scans of 1081 beams "
           f"(median {int(statistics.median(valid))} valid points); {len(regions.offered())} regions offered")
-    print(f"classify: median {statistics.median(classify_only) * 1e3:.3f} ms; classify + regions: median "
-          f"{statistics.median(total) * 1e3:.3f} ms, p90 {np.percentile(total, 90) * 1e3:.3f} ms")
-    print(f"classify_and_update_regions: {statistics.median(total) * 1e3:.3f} ms")
+    print(f"wall clock: classify median {statistics.median(classify_only) * 1e3:.3f} ms; classify + regions "
+          f"median {statistics.median(total) * 1e3:.3f} ms, p90 {np.percentile(total, 90) * 1e3:.3f} ms")
+    # CPU time of this thread: what one core spends, whatever else the machine is running
+    print(f"classify_and_update_regions (CPU time, median): {statistics.median(cpu) * 1e3:.3f} ms")
 
 
 if __name__ == "__main__":

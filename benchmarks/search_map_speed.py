@@ -2,6 +2,7 @@
 
 On the shipped 20 m x 30 m apartment at 0.05 m (about 240,000 cells), FoVs at random free poses,
 line of sight clipped by the apartment's static segments. Goal: 1 ms per update and per entropy.
+The last line is the median thread CPU time (a busy shared machine does not inflate it).
 Usage: python benchmarks/search_map_speed.py [--n 400] [--seed 0]
 """
 
@@ -45,17 +46,19 @@ def main() -> None:
           f"{grid.resolution} m, {len(world.map.segments)} LOS segments")
     results = {}
     for kind in ("lidar", "camera"):
-        times, cells = [], []
+        times, cpu, cells = [], [], []
         for _ in range(args.n):
             pose = random_pose()
             fov = (lidar_rectangle(pose, lidar.costmap_half_width, lidar.costmap_forward) if kind == "lidar"
                    else camera_triangle(pose, camera.hfov, camera.max_range))
-            t0 = time.perf_counter()
+            c0, t0 = time.thread_time(), time.perf_counter()
             cells.append(sm.update(fov))
             times.append(time.perf_counter() - t0)
-        results[kind] = statistics.median(times) * 1e3
-        print(f"{kind} FoV update: median {results[kind]:.3f} ms, p90 {np.percentile(times, 90) * 1e3:.3f} ms, "
-              f"median {int(statistics.median(cells))} cells seen")
+            cpu.append(time.thread_time() - c0)
+        results[kind] = statistics.median(cpu) * 1e3
+        print(f"{kind} FoV update: median {statistics.median(times) * 1e3:.3f} ms wall, {results[kind]:.3f} ms "
+              f"CPU, p90 wall {np.percentile(times, 90) * 1e3:.3f} ms, median {int(statistics.median(cells))} "
+              f"cells seen")
     ent = []
     for _ in range(args.n):
         t0 = time.perf_counter()
@@ -69,7 +72,8 @@ def main() -> None:
     print(f"entropy (incremental): median {statistics.median(ent) * 1e3:.4f} ms; recomputed over all cells: "
           f"median {statistics.median(full) * 1e3:.3f} ms; |difference| "
           f"{abs(sm.entropy() - sm.entropy_exact()):.2e} nats")
-    print(f"search_map_fov_update: {max(results.values()):.3f} ms")
+    # CPU time of this thread: what one core spends, whatever else the shared machine is running
+    print(f"search_map_fov_update (CPU time, median, slower FoV kind): {max(results.values()):.3f} ms")
 
 
 if __name__ == "__main__":

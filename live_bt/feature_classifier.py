@@ -9,8 +9,13 @@ cast from the same pose; the segment a beam hits is the map line l_j that beam c
     DF   otherwise.
 
 Key scans are the scans kept as history: one every ``keyframe_interval`` seconds or after the sensor
-moved ``keyframe_distance`` / turned ``keyframe_angle``, so a slowly walking person does not match
-itself a few milliseconds later. Invalid readings and readings at min or max range are dropped first.
+moved ``keyframe_distance`` / turned ``keyframe_angle``; a point is matched only against key scans at
+least ``min_match_age`` seconds old, so a walking person does not match where it stood 25 ms earlier.
+Invalid readings and readings at min or max range are dropped first.
+
+EnML classifies with the pose its scan matching just optimised, so its scan and map agree to within
+sensor noise. A raw odometry-like estimate does not; with ``refine_pose`` the classifier first aligns
+the scan to the map lines (a few point-to-line Gauss-Newton steps), then labels the points.
 """
 
 from __future__ import annotations
@@ -21,6 +26,7 @@ from dataclasses import dataclass, fields
 from typing import Any
 
 import numpy as np
+from numba import njit
 from scipy.spatial import cKDTree
 
 from . import raycast
@@ -36,6 +42,7 @@ _SIGMA_S = 0.05 ** 2
 _LTF_MAX_DISTANCE = 0.2
 _STF_MAX_DISTANCE = 0.15
 _LIMIT_EPS = 1e-4
+_NOT_FLOAT = ("history", "neighbour_beams", "refine_iterations", "refine_pose")
 
 
 def threshold_for_distance(distance: float, sigma_s: float) -> float:
@@ -66,6 +73,12 @@ class ClassifierParams:
     keyframe_interval: float = 0.5            # s between key scans ...
     keyframe_distance: float = 0.25           # ... or m travelled ...
     keyframe_angle: float = 0.25              # ... or rad turned since the last key scan
+    min_match_age: float = 1.0                # s: STFs match key scans at least this old (a walker moves on)
+    refine_pose: bool = True                  # align the scan to the map lines before classifying
+    refine_gate: float = 0.6                  # m: points this close to a map line steer the alignment
+    refine_iterations: int = 5
+    refine_max_shift: float = 0.75            # m: a larger correction is distrusted (estimate kept)
+    refine_max_turn: float = 0.15             # rad: likewise
 
     def __post_init__(self) -> None:
         if not self.sigma_s > 0:
@@ -76,7 +89,11 @@ class ClassifierParams:
                 raise InputError(f"must be in (0, 1), got {v}", key=key)
         if int(self.history) != self.history or self.history < 1:
             raise InputError(f"must be an integer >= 1, got {self.history}", key="history")
-        for key in ("keyframe_interval", "keyframe_distance", "keyframe_angle"):
+        if int(self.refine_iterations) != self.refine_iterations or self.refine_iterations < 0:
+            raise InputError(f"must be an integer >= 0, got {self.refine_iterations}", key="refine_iterations")
+        self.refine_iterations = int(self.refine_iterations)
+        for key in ("keyframe_interval", "keyframe_distance", "keyframe_angle", "min_match_age", "refine_gate",
+                    "refine_max_shift", "refine_max_turn"):
             if not getattr(self, key) >= 0:
                 raise InputError(f"must be >= 0, got {getattr(self, key)}", key=key)
         if self.neighbour_beams < 0:
@@ -111,8 +128,7 @@ class ClassifierParams:
                     raise InputError(f"must be > 0, got {d}", where, alias)
                 data[target] = threshold_for_distance(d, float(data.get("sigma_s", _SIGMA_S)))
         try:
-            return cls(**{k: (float(v) if k != "history" and k != "neighbour_beams" else v)
-                          for k, v in data.items()})
+            return cls(**{k: (v if k in _NOT_FLOAT else float(v)) for k, v in data.items()})
         except InputError as e:
             raise InputError(e.message, where, e.key) from None
         except (TypeError, ValueError) as e:
@@ -123,7 +139,9 @@ class ClassifierParams:
 class Classification:
     """One classified scan: map-frame ``points`` (N, 2), ``labels`` (N,) uint8 LTF=0 / STF=1 / DF=2,
     the scan beam of each point, the pose used, the scan stamp, and ``expected`` (N, 2): where the
-    ray cast of the map from the same pose put each beam's return (NaN where the map has nothing)."""
+    ray cast of the map from the same pose put each beam's return (NaN where the map has nothing).
+    ``pose`` is the pose the points were placed with (the estimate, aligned to the map when
+    ``refine_pose``); ``estimate`` the pose given to classify."""
 
     points: np.ndarray
     labels: np.ndarray
@@ -131,6 +149,7 @@ class Classification:
     pose: Pose2D
     stamp: float = 0.0
     expected: np.ndarray | None = None
+    estimate: Pose2D | None = None
 
     def of(self, label: int) -> np.ndarray:
         """Points carrying ``label``."""
@@ -155,43 +174,82 @@ class FeatureClassifier:
         safe = np.where(self._degenerate, 1.0, length)
         self._normal = np.column_stack([-e[:, 1] / safe, e[:, 0] / safe])
         self._offset = np.einsum("ij,ij->i", self._normal, self.segments[:, :2])
-        self._history: deque[np.ndarray] = deque(maxlen=self.params.history)
+        self._history: deque[tuple[int, float, np.ndarray]] = deque(maxlen=self.params.history)
+        self._seq = 0
         self._tree: cKDTree | None = None
+        self._tree_key: tuple[int, int] = (-1, -1)
         self._last_key: tuple[Pose2D, float] | None = None
 
     def reset(self) -> None:
         """Forget the key-scan history (e.g. after a relocalization)."""
         self._history.clear()
         self._tree = None
+        self._tree_key = (-1, -1)
         self._last_key = None
 
     def classify(self, scan: LaserScan, pose: Pose2D) -> Classification:
-        """Label every valid point of ``scan`` taken from sensor pose ``pose`` (map frame)."""
+        """Label every valid point of ``scan`` taken from sensor pose ``pose`` (map frame).
+
+        With ``refine_pose`` the pose is first aligned to the map (see ``_refine``), as a scan-matching
+        localizer such as EnML would have done; the Classification carries the pose used."""
         p = self.params
         ranges = np.asarray(scan.ranges, dtype=np.float64)
         lo, hi = max(scan.range_min, p.min_range), min(scan.range_max, p.max_range)
         # a reading within _LIMIT_EPS of min or max range is a limit reading (float32 ranges round)
         valid = np.isfinite(ranges) & (ranges > lo + _LIMIT_EPS) & (ranges < hi - _LIMIT_EPS)
         beams = np.flatnonzero(valid)
-        world_angles = pose.yaw + scan.angles
-        c, s = np.cos(world_angles[beams]), np.sin(world_angles[beams])
+        local_angles = scan.angles[beams]
         r = ranges[beams]
-        points = np.column_stack([pose.x + r * c, pose.y + r * s])
+        local = np.column_stack([r * np.cos(local_angles), r * np.sin(local_angles)])
         labels = np.full(len(beams), DF, dtype=np.uint8)
         expected = np.full((len(beams), 2), np.nan)
-        if len(beams):
-            predicted, index = self._cast(pose, world_angles, hi)
-            mapped = index[beams] >= 0
-            expected[mapped] = np.column_stack([pose.x + predicted[beams] * c, pose.y + predicted[beams] * s])[mapped]
-            dist = self._line_distance(points, beams, index, len(ranges))
+        used = pose
+        if len(beams) and len(self.segments):
+            predicted, index = self._cast(pose, pose.yaw + scan.angles, hi)
+            if p.refine_pose and p.refine_iterations:
+                refined = self._refine(pose, local, beams, index)
+                if refined is not None:
+                    used = refined
+                    predicted, index = self._cast(used, used.yaw + scan.angles, hi)
+            points = used.transform_points(local)
+            dist, _, _ = self._best_lines(points, beams, index, len(ranges))
             labels[np.exp(-dist * dist / p.sigma_s) > p.ltf_threshold] = LTF
-            rest = np.flatnonzero(labels != LTF)
-            if len(rest) and self._tree is not None:
-                nearest, _ = self._tree.query(points[rest], k=1)
-                labels[rest[np.exp(-nearest * nearest / p.sigma_s) > p.stf_threshold]] = STF
-        result = Classification(points, labels, beams, pose, float(scan.stamp), expected)
+            expected = self._expected(used, scan, beams, index, predicted)
+        else:
+            points = pose.transform_points(local)
+        rest = np.flatnonzero(labels != LTF)
+        tree = self._match_tree(float(scan.stamp))
+        if len(rest) and tree is not None:
+            nearest, _ = tree.query(points[rest], k=1)
+            labels[rest[np.exp(-nearest * nearest / p.sigma_s) > p.stf_threshold]] = STF
+        result = Classification(points, labels, beams, used, float(scan.stamp), expected, pose)
         self._remember(result)
         return result
+
+    @staticmethod
+    def _expected(pose: Pose2D, scan: LaserScan, beams: np.ndarray, index: np.ndarray, predicted: np.ndarray
+                  ) -> np.ndarray:
+        """Where the map says each valid beam should return, NaN where it has nothing."""
+        a = pose.yaw + scan.angles[beams]
+        out = np.column_stack([pose.x + predicted[beams] * np.cos(a), pose.y + predicted[beams] * np.sin(a)])
+        out[index[beams] < 0] = np.nan
+        return out
+
+    def _refine(self, pose: Pose2D, local: np.ndarray, beams: np.ndarray, index: np.ndarray) -> Pose2D | None:
+        """Point-to-line Gauss-Newton alignment of the scan to the map lines its beams correspond to.
+
+        Minimises sum_j w_j (n_j . T p_j - c_j)^2 over T = (x, y, yaw), with Cauchy weights and only points
+        within ``refine_gate`` of their line; directions the scan does not constrain (a corridor's axis)
+        get no correction. Returns None when too few points agree or the correction is implausibly large."""
+        p = self.params
+        x, y, yaw, ok = _refine_kernel(np.ascontiguousarray(local), beams.astype(np.int64), index, self._normal,
+                                       self._offset, self.segments, self._degenerate, p.neighbour_beams,
+                                       pose.x, pose.y, pose.yaw, p.refine_gate, p.refine_iterations)
+        if not ok:
+            return None
+        if math.hypot(x - pose.x, y - pose.y) > p.refine_max_shift or abs(yaw - pose.yaw) > p.refine_max_turn:
+            return None
+        return Pose2D(x, y, math.remainder(yaw, 2 * math.pi))
 
     def _cast(self, pose: Pose2D, world_angles: np.ndarray, reach: float) -> tuple[np.ndarray, np.ndarray]:
         """Predicted ranges and hit segment per beam (the analytic ray cast of the map)."""
@@ -202,22 +260,22 @@ class FeatureClassifier:
             ranges, index = raycast.cast_rays(self.segments, pose.x, pose.y, world_angles, 0.0, reach)
         return np.asarray(ranges, dtype=np.float64), np.asarray(index, dtype=np.int64)
 
-    def _line_distance(self, points: np.ndarray, beams: np.ndarray, index: np.ndarray, n_beams: int) -> np.ndarray:
-        """Distance of each point to the map line its beam (or a neighbouring beam) corresponds to."""
-        best = np.full(len(points), np.inf)
-        if len(self.segments) == 0:
-            return best
-        k = self.params.neighbour_beams
-        for off in range(-k, k + 1):
-            seg = index[np.clip(beams + off, 0, n_beams - 1)]
-            hit = seg >= 0
-            sg = np.where(hit, seg, 0)
-            d = np.abs(np.einsum("ij,ij->i", points, self._normal[sg]) - self._offset[sg])
-            if self._degenerate.any():
-                dp = np.hypot(points[:, 0] - self.segments[sg, 0], points[:, 1] - self.segments[sg, 1])
-                d = np.where(self._degenerate[sg], dp, d)
-            best = np.minimum(best, np.where(hit, d, np.inf))
-        return best
+    def _best_lines(self, points: np.ndarray, beams: np.ndarray, index: np.ndarray, n_beams: int
+                    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """For each point, the map line its beam (or a neighbouring beam) corresponds to that lies closest:
+        (distance, line index (0 where none), signed distance n . p - c). Inf distance where no beam hit."""
+        return _best_lines_kernel(np.ascontiguousarray(points), beams.astype(np.int64), index, self._normal,
+                                  self._offset, self.segments, self._degenerate, self.params.neighbour_beams)
+
+    def _match_tree(self, now: float) -> cKDTree | None:
+        """KD-tree over the non-LTF points of the key scans at least ``min_match_age`` old (eq. 4's p')."""
+        old = [(seq, pts) for seq, stamp, pts in self._history if now - stamp >= self.params.min_match_age]
+        key = (old[0][0], old[-1][0]) if old else (-1, -1)
+        if key != self._tree_key:
+            pts = np.concatenate([pts for _, pts in old]) if old else np.zeros((0, 2))
+            self._tree = cKDTree(pts) if len(pts) else None
+            self._tree_key = key
+        return self._tree
 
     def _remember(self, result: Classification) -> None:
         """Keep the non-LTF points of key scans (already in the map frame, T_k p) for eq. 4."""
@@ -230,6 +288,72 @@ class FeatureClassifier:
             if not (moved or turned or waited):
                 return
         self._last_key = (result.pose, result.stamp)
-        self._history.append(result.points[result.labels != LTF])
-        pts = np.concatenate(list(self._history)) if self._history else np.zeros((0, 2))
-        self._tree = cKDTree(pts) if len(pts) else None
+        self._seq += 1
+        self._history.append((self._seq, result.stamp, result.points[result.labels != LTF]))
+
+
+# ----------------------------------------------------------------------------- compiled kernels
+@njit(cache=True)
+def _best_lines_kernel(points, beams, index, normal, offset, segs, degenerate, k):
+    n = points.shape[0]
+    n_beams = index.shape[0]
+    best = np.full(n, np.inf)
+    line = np.zeros(n, dtype=np.int64)
+    signed = np.zeros(n)
+    for i in range(n):
+        px, py = points[i, 0], points[i, 1]
+        for off in range(-k, k + 1):
+            b = min(max(beams[i] + off, 0), n_beams - 1)
+            sg = index[b]
+            if sg < 0:
+                continue
+            sd = normal[sg, 0] * px + normal[sg, 1] * py - offset[sg]
+            d = math.hypot(px - segs[sg, 0], py - segs[sg, 1]) if degenerate[sg] else abs(sd)
+            if d < best[i]:
+                best[i] = d
+                line[i] = sg
+                signed[i] = sd
+    return best, line, signed
+
+
+@njit(cache=True)
+def _refine_kernel(local, beams, index, normal, offset, segs, degenerate, k, x, y, yaw, gate, iterations):
+    """Gauss-Newton on point-to-line residuals with Cauchy weights; returns (x, y, yaw, ok)."""
+    scale2 = 0.15 * 0.15  # Cauchy scale of the residuals (m^2)
+    n = local.shape[0]
+    pts = np.empty((n, 2))
+    for _ in range(iterations):
+        c, s = math.cos(yaw), math.sin(yaw)
+        for i in range(n):
+            pts[i, 0] = x + c * local[i, 0] - s * local[i, 1]
+            pts[i, 1] = y + s * local[i, 0] + c * local[i, 1]
+        dist, line, signed = _best_lines_kernel(pts, beams, index, normal, offset, segs, degenerate, k)
+        h = np.zeros((3, 3))
+        g = np.zeros(3)
+        used = 0
+        for i in range(n):
+            sg = line[i]
+            if not dist[i] < gate or degenerate[sg]:
+                continue
+            used += 1
+            r = signed[i]
+            w = 1.0 / (1.0 + r * r / scale2)
+            jx, jy = normal[sg, 0], normal[sg, 1]
+            jt = jy * (pts[i, 0] - x) - jx * (pts[i, 1] - y)
+            j = (jx, jy, jt)
+            for a in range(3):
+                g[a] += w * j[a] * r
+                for b in range(3):
+                    h[a, b] += w * j[a] * j[b]
+        if used < 10:
+            return x, y, yaw, False
+        damp = 1e-6 * (h[0, 0] + h[1, 1] + h[2, 2]) + 1e-9
+        for a in range(3):
+            h[a, a] += damp
+        step = np.linalg.solve(h, -g)
+        x += step[0]
+        y += step[1]
+        yaw += step[2]
+        if math.hypot(step[0], step[1]) < 1e-4 and abs(step[2]) < 1e-5:
+            break
+    return x, y, yaw, True

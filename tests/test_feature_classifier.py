@@ -66,7 +66,7 @@ def test_walls_are_ltf_and_a_box_becomes_stf_from_the_second_pose():
     poses = [Pose2D(2, 2, 0.3), Pose2D(3, 3, 0.1), Pose2D(7.5, 1.5, 1.8)]
     box_labels = []
     for k, pose in enumerate(poses):
-        scan, idx = simulate_scan(world, pose, rng, stamp=0.5 * k)
+        scan, idx = simulate_scan(world, pose, rng, stamp=1.0 * k)
         c = clf.classify(scan, pose)
         t = truth_of(c, idx, len(ROOM))
         wall, on_box = t < len(ROOM), t >= len(ROOM)
@@ -86,14 +86,14 @@ def test_a_person_walking_through_is_dynamic_while_a_box_stays_short_term():
     pose = Pose2D(2.0, 3.0, 0.0)
     person_labels, box_labels = [], []
     for k in range(6):
-        walker = person(5.0, 1.0 + 0.65 * k)  # walking 1.3 m/s: 0.65 m per 0.5 s key scan
+        walker = person(5.0, 1.0 + 0.65 * k)  # walking 1.3 m/s: 0.65 m per 0.5 s scan
         world = np.vstack([ROOM, thebox, walker])
         scan, idx = simulate_scan(world, pose, rng, stamp=0.5 * k)
         c = clf.classify(scan, pose)
         t = truth_of(c, idx, len(ROOM))
         on_person = t >= len(ROOM) + len(thebox)
         on_box = (t >= len(ROOM)) & ~on_person
-        if k > 0:
+        if k >= 2:                               # matched against key scans at least min_match_age old
             person_labels.append(c.labels[on_person])
             box_labels.append(c.labels[on_box])
     person_labels, box_labels = np.concatenate(person_labels), np.concatenate(box_labels)
@@ -102,26 +102,25 @@ def test_a_person_walking_through_is_dynamic_while_a_box_stays_short_term():
     assert np.mean(box_labels == STF) > 0.95
 
 
-def test_scans_in_quick_succession_are_not_key_scans():
-    # a robot standing still at 40 Hz with a person walking 1.2 m/s (3 cm per scan): with key scans
-    # half a second apart the person is compared with where it was then, and is mostly DF; if every
-    # scan were a key scan it would match itself 25 ms earlier and look static
+def test_a_walker_is_not_matched_with_itself_a_moment_ago():
+    # a robot standing still at 40 Hz with a person walking 1.2 m/s (3 cm per scan): matched only with
+    # key scans a second old, the person is DF; matched with every previous scan it would look static
     def person_labels(params):
         rng = np.random.default_rng(4)
         clf = FeatureClassifier(ROOM, params)
         pose = Pose2D(2.0, 3.0, 0.0)
         labels = []
-        for k in range(40):
+        for k in range(60):
             world = np.vstack([ROOM, person(5.0, 1.5 + 0.03 * k)])
             scan, idx = simulate_scan(world, pose, rng, stamp=k / 40.0)
             c = clf.classify(scan, pose)
-            if k >= 30:
+            if k >= 45:
                 labels.append(c.labels[idx[c.beams] >= len(ROOM)])
         return np.concatenate(labels)
 
-    keyed = person_labels(ClassifierParams())
-    every = person_labels(ClassifierParams(keyframe_interval=0.0))
-    assert np.mean(keyed == DF) > 0.75
+    aged = person_labels(ClassifierParams())
+    every = person_labels(ClassifierParams(keyframe_interval=0.0, min_match_age=0.0))
+    assert np.mean(aged == DF) > 0.95
     assert np.mean(every == DF) < 0.25
 
 
@@ -129,7 +128,7 @@ def test_ltf_threshold_is_the_distance_to_the_map_line():
     # one wall x = 5 facing the sensor; a pose error along x moves every point off the line by that much
     wall = np.array([[5.0, -10.0, 5.0, 10.0]])
     rng = np.random.default_rng(5)
-    params = ClassifierParams.from_dict({"ltf_max_distance": 0.2})
+    params = ClassifierParams.from_dict({"ltf_max_distance": 0.2, "refine_pose": False})
     for error, expect in ((0.1, True), (0.17, True), (0.25, False), (0.4, False)):
         scan, _ = simulate_scan(wall, Pose2D(0.0, 0.0, 0.0), rng, noise=0.002, fov=math.radians(90), beams=91)
         c = FeatureClassifier(wall, params).classify(scan, Pose2D(-error, 0.0, 0.0))
@@ -174,7 +173,7 @@ def test_invalid_and_limit_readings_are_dropped_before_classifying():
 def test_history_is_k_key_scans():
     rng = np.random.default_rng(8)
     thebox = box(7.0, 2.0)
-    clf = FeatureClassifier(ROOM, ClassifierParams(history=2))
+    clf = FeatureClassifier(ROOM, ClassifierParams(history=2, min_match_age=0.0))
     pose = Pose2D(2.0, 3.0, 0.0)
     scan, _ = simulate_scan(np.vstack([ROOM, thebox]), pose, rng, stamp=0.0)
     clf.classify(scan, pose)
@@ -214,3 +213,39 @@ def test_empty_scans_and_an_empty_map():
     c = FeatureClassifier(ROOM).classify(LaserScan(0.0, 0.01, 0.05, 20.0, np.full(3, np.nan, np.float32)),
                                          Pose2D(2, 2, 0))
     assert c.points.shape == (0, 2) and c.labels.shape == (0,)
+
+
+def test_pose_refinement_aligns_a_drifted_estimate_to_the_map():
+    rng = np.random.default_rng(12)
+    world = np.vstack([ROOM, box(6.5, 4.0, yaw=0.3)])
+    for k in range(8):
+        truth = Pose2D(rng.uniform(1.5, 8.5), rng.uniform(1.0, 3.5), rng.uniform(-3, 3))
+        th = rng.uniform(0, 2 * math.pi)
+        est = Pose2D(truth.x + 0.3 * math.cos(th), truth.y + 0.3 * math.sin(th), truth.yaw + math.radians(3.0))
+        scan, idx = simulate_scan(world, truth, rng, stamp=float(k))
+        wall = idx >= 0
+        wall &= idx < len(ROOM)
+        raw = FeatureClassifier(ROOM, ClassifierParams(refine_pose=False)).classify(scan, est)
+        fixed = FeatureClassifier(ROOM).classify(scan, est)
+        on_wall = wall[fixed.beams]
+        assert np.mean(raw.labels[on_wall] == LTF) < 0.9                 # the error really hurts
+        assert np.mean(fixed.labels[on_wall] == LTF) > 0.98
+        assert fixed.estimate == est and fixed.pose != est
+        assert fixed.pose.distance_to(truth) < 0.03
+        assert abs(math.remainder(fixed.pose.yaw - truth.yaw, 2 * math.pi)) < math.radians(0.3)
+        assert np.all(fixed.labels[~on_wall] != LTF)                     # the box is not pulled onto the map
+
+
+def test_pose_refinement_leaves_an_unconstrained_direction_alone():
+    # two parallel walls: a scan constrains y and yaw, not x along the corridor
+    corridor = np.array([[-50.0, 1.0, 50.0, 1.0], [-50.0, -1.0, 50.0, -1.0]])
+    rng = np.random.default_rng(13)
+    truth = Pose2D(0.0, 0.0, 0.0)
+    scan, _ = simulate_scan(corridor, truth, rng, range_max=8.0)
+    est = Pose2D(0.4, 0.15, 0.02)
+    c = FeatureClassifier(corridor).classify(scan, est)
+    assert abs(c.pose.x - 0.4) < 0.02 and abs(c.pose.y) < 0.02 and abs(c.pose.yaw) < 0.005
+    # a correction beyond the plausible is refused: the estimate is kept
+    far = Pose2D(0.0, 0.9, 0.0)
+    c = FeatureClassifier(corridor, ClassifierParams(refine_max_shift=0.5)).classify(scan, far)
+    assert c.pose == far

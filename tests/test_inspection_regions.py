@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 from test_feature_classifier import ROOM, box, simulate_scan
 
-from live_bt.feature_classifier import LTF, STF, Classification, FeatureClassifier
+from live_bt.feature_classifier import LTF, STF, Classification, ClassifierParams, FeatureClassifier
 from live_bt.fov import camera_triangle
 from live_bt.geometry import Pose2D
 from live_bt.inspection_regions import InspectionRegion, InspectionRegions, RegionParams, RegionState, pool_points
@@ -22,15 +22,15 @@ from live_bt.search_map import SearchMap
 BOX_XY = (6.5, 4.0)
 
 
-def drive(world, static, poses, rng, regions, search_map=None, errors=None, t0=0.0):
-    """Classify a scan from each pose (estimate = pose + error) and update the regions."""
-    clf = drive.classifier = getattr(drive, "classifier", None) or FeatureClassifier(static)
+def drive(world, static, poses, rng, regions, search_map=None, errors=None, t0=0.0, params=None, dt=1.0):
+    """Classify a scan from each pose (estimate = pose + error), ``dt`` apart, and update the regions."""
+    clf = drive.classifier = getattr(drive, "classifier", None) or FeatureClassifier(static, params)
     out = []
     for k, pose in enumerate(poses):
         est = pose if errors is None else errors[k]
-        scan, idx = simulate_scan(world, pose, rng, stamp=t0 + 0.5 * k)
+        scan, idx = simulate_scan(world, pose, rng, stamp=t0 + dt * k)
         c = clf.classify(scan, est)
-        regions.update(c, None if search_map is None else search_map.camera_seen_at, t0 + 0.5 * k)
+        regions.update(c, None if search_map is None else search_map.camera_seen_at, t0 + dt * k)
         out.append((c, idx))
     return out
 
@@ -52,21 +52,21 @@ def test_a_region_appears_at_the_box_and_goes_away_once_a_camera_sees_it():
     regions = InspectionRegions(id_prefix="robot_1:")
     drive(world, ROOM, POSES[:1], rng, regions, sm)
     assert regions.offered() == []                   # one scan: the box is DF
-    drive(world, ROOM, POSES[1:], rng, regions, sm, t0=0.5)
+    drive(world, ROOM, POSES[1:], rng, regions, sm, t0=1.0)
     offered = regions.offered()
     assert len(offered) >= 1
     for r in offered:
         assert math.hypot(r.x - BOX_XY[0], r.y - BOX_XY[1]) < 0.6
         assert r.id.startswith("robot_1:") and r.state == "open" and r.support >= 3
-        assert r.first_seen >= 0.5 and r.last_seen <= 2.0
+        assert r.first_seen >= 1.0 and r.last_seen <= 4.0
     # a camera looks at the box from 2 m: its cells become camera-seen and the region is inspected
     sm.update(camera_triangle(Pose2D(4.5, 4.0, 0.0), math.radians(58), 4.0))
-    drive(world, ROOM, POSES[1:3], rng, regions, sm, t0=3.0)
+    drive(world, ROOM, POSES[1:3], rng, regions, sm, t0=5.0)
     assert regions.offered() == []
     assert {r.state for r in regions.regions} == {RegionState.INSPECTED}
     # and the box's STFs, now in camera-seen cells, make no new region
     n = len(regions.regions)
-    drive(world, ROOM, POSES[3:], rng, regions, sm, t0=5.0)
+    drive(world, ROOM, POSES[3:], rng, regions, sm, t0=8.0)
     assert len(regions.regions) == n and regions.offered() == []
 
 
@@ -83,7 +83,9 @@ def test_pose_error_wall_points_are_removed_by_the_ltf_distance_filter():
         filtered, unfiltered = InspectionRegions(), InspectionRegions(RegionParams(ltf_distance=0.0))
         wall_non_ltf = wall_stf = 0
         drive.classifier = None
-        for c, idx in drive(world, ROOM, truth, np.random.default_rng(seed), filtered, errors=est):
+        # the classifier takes the estimate as it is (no alignment), as the paper's filter assumes
+        for c, idx in drive(world, ROOM, truth, np.random.default_rng(seed), filtered, errors=est,
+                            params=ClassifierParams(refine_pose=False)):
             t = idx[c.beams]
             wall = t < len(ROOM)
             wall_non_ltf += int((c.labels[wall] != LTF).sum())
