@@ -266,7 +266,7 @@ class CarrotPlanner:
                 return self._emit(0.0, 0.0, 0.0, dt, STUCK, hard=True)
             return self._emit(0.0, 0.0, self._turn_rate(yaw_err), dt, RUNNING)
 
-        s, _cross = self._project(pose.x, pose.y)
+        s, cross = self._project(pose.x, pose.y)
         cx, cy = self._point_at(s + p.lookahead)
         # carrot in the body frame
         c, sn = math.cos(pose.yaw), math.sin(pose.yaw)
@@ -275,7 +275,7 @@ class CarrotPlanner:
         bearing = math.atan2(by, bx) if (bx or by) else 0.0
         wz = self._turn_rate(bearing)
 
-        remaining = (self._cum[-1] - s) + _cross
+        remaining = (self._cum[-1] - s) + cross  # distance still to go along the path
         if abs(bearing) > p.turn_in_place_angle:
             self._progress("turn", remaining, abs(bearing), now)
             if self._state == STUCK:
