@@ -50,6 +50,7 @@ class ServerConfig:
     inflation: float | None = None     # navigation-grid inflation; default: the largest footprint radius
     match_radius: float = 1.5          # a detection naming a class is matched to the nearest target within this
     plan_seed: int = 0
+    distance_reuse: float = 0.5        # a robot's path-distance field is reused while it stays within this (m)
 
     def __post_init__(self) -> None:
         if self.setting not in SETTINGS:
@@ -129,7 +130,7 @@ class SearchServer:
         self.unmatched: list[Detection] = []
         self.failures: list[tuple[str, FailureReason, float]] = []
         self.replans: list[tuple[float, list[str]]] = []
-        self._dist_cache: dict[str, tuple[tuple[int, int], np.ndarray]] = {}
+        self._dist_cache: dict[str, tuple[tuple[float, float], np.ndarray]] = {}
 
     # -- plans ------------------------------------------------------------------------------------
     def initial_plans(self) -> dict[str, Any]:
@@ -281,11 +282,9 @@ class SearchServer:
         xy = np.array([[r.x, r.y] for r in regions])
         if self.navgrid is None:
             return np.hypot(xy[:, 0] - pose.x, xy[:, 1] - pose.y)
-        rows, cols = self.grid.world_to_cell(np.array([[pose.x, pose.y]]))
-        key = (int(np.asarray(rows).ravel()[0]), int(np.asarray(cols).ravel()[0]))
         cached = self._dist_cache.get(robot)
-        if cached is None or cached[0] != key:
-            cached = (key, self.navgrid.distance_field((pose.x, pose.y)))
+        if cached is None or math.hypot(cached[0][0] - pose.x, cached[0][1] - pose.y) > self.config.distance_reuse:
+            cached = ((pose.x, pose.y), self.navgrid.distance_field((pose.x, pose.y)))
             self._dist_cache[robot] = cached
         field_ = cached[1]
         rr, cc = self.grid.world_to_cell(xy)

@@ -142,6 +142,15 @@ def test_run_log_throttles_and_measures():
     assert log.path_length("a1") == pytest.approx(4.0)           # truth
     assert log.path_length("a1", truth=False) == pytest.approx(4.0, abs=0.05)
     assert log.active_time("a1") == pytest.approx(4.0)
+    # a callable snapshot is only built when kept
+    built = []
+
+    def snapshot():
+        built.append(1)
+        return np.zeros((40, 60), np.int8)
+
+    assert not log.search_map(4.5, snapshot, 0.1, Pose2D(0, 0, 0)) and built == []
+    assert log.search_map(5.0, snapshot, 0.1, Pose2D(0, 0, 0)) and built == [1]
 
 
 def test_write_run_writes_everything_and_marks_complete(tmp_path):

@@ -62,14 +62,15 @@ def plot_trajectory(path: str | Path, log: RunLog, result: dict | None = None, a
     for r in log.all_regions().values():
         ax.plot(r["x"], r["y"], "o", mfc="none", mec=REGION_COLORS.get(r["state"], "blue"), ms=9, mew=1.5)
     colors = {robot: ROBOT_COLORS[i % len(ROBOT_COLORS)] for i, robot in enumerate(log.robots)}
-    for d in log.detections:
-        pose = d.robot_pose
-        c = colors.get(d.robot, "k")
-        if pose is not None:
-            ax.plot([pose.x, d.x], [pose.y, d.y], "--", color=c, lw=1.0)
-            ax.plot(pose.x, pose.y, "s", color=c, ms=7, mec="k", zorder=6)
-        ax.annotate(f"{d.robot} t={d.stamp:.0f}s", (d.x, d.y), xytext=(4, -10), textcoords="offset points",
-                    fontsize=7, color=c)
+    for d in detection_moments(log, result):
+        c = colors.get(d["robot"], "k")
+        x, y = d["position"]
+        if d.get("pose"):
+            px, py = d["pose"][:2]
+            ax.plot([px, x], [py, y], "--", color=c, lw=1.2)
+            ax.plot(px, py, "s", color=c, ms=8, mec="k", zorder=6)
+        ax.annotate(f"{d['target']}: {d['robot']} t={d['time']:.0f}s", (x, y), xytext=(4, -11),
+                    textcoords="offset points", fontsize=7, color=c)
     ax.set_aspect("equal")
     ax.autoscale_view()
     title = " ".join(str(x) for x in (result.get("setting"), f"seed {result.get('seed')}",
@@ -91,14 +92,27 @@ def plot_entropy(path: str | Path, log: RunLog, result: dict | None = None) -> P
     if log.entropies:
         e = np.array(log.entropies)
         ax.plot(e[:, 0], e[:, 1], "-", color="tab:blue")
-    for d in log.detections:
-        ax.axvline(d.stamp, color="tab:red", ls="--", lw=1)
-        ax.annotate(d.target, (d.stamp, ax.get_ylim()[1]), fontsize=7, rotation=90, va="top", ha="right")
+    for d in detection_moments(log, result or {}):
+        ax.axvline(d["time"], color="tab:red", ls="--", lw=1)
+        ax.annotate(d["target"], (d["time"], ax.get_ylim()[1]), fontsize=7, rotation=90, va="top", ha="right")
     ax.set_xlabel("time [s]")
     ax.set_ylabel("H(M_t) [nats]")
     ax.set_title("search-map entropy" + (f" ({result.get('setting')})" if result else ""))
     ax.grid(alpha=0.3)
     return _save(fig, Path(path))
+
+
+def detection_moments(log: RunLog, result: dict) -> list[dict]:
+    """The first detection of each target (the result's, else the log's), as result.json writes them."""
+    if result.get("detections"):
+        return list(result["detections"])
+    out: dict[str, dict] = {}
+    for d in log.detections:
+        if d.target not in out:
+            pose = d.robot_pose
+            out[d.target] = {"target": d.target, "robot": d.robot, "time": d.stamp, "position": [d.x, d.y],
+                             "pose": None if pose is None else [pose.x, pose.y, pose.yaw]}
+    return list(out.values())
 
 
 def _every(t: np.ndarray, period: float) -> np.ndarray:

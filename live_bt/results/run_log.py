@@ -95,10 +95,13 @@ class RunLog:
                    force: bool = False) -> bool:
         """A search-map snapshot (int8 0..100 / -1), at most one per ``map_period``; True when kept.
 
-        ``data`` may be the array, or an OccupancyGrid-like object with ``data``, ``resolution``, ``origin``.
+        ``data`` may be the array, an OccupancyGrid-like object with ``data``, ``resolution``, ``origin``,
+        or a zero-argument callable returning either (called only when the snapshot is kept).
         """
-        if not force and t - self._last_map_t < self.map_period - 1e-9:
+        if not self.wants_search_map(t) and not force:
             return False
+        if callable(data):
+            data = data()
         if hasattr(data, "data") and not isinstance(data, np.ndarray):
             resolution = data.resolution if resolution is None else resolution
             origin = data.origin if origin is None else origin
@@ -109,6 +112,10 @@ class RunLog:
         self.maps.append(MapSnapshot(float(t), np.array(data, dtype=np.int8, copy=True), float(resolution),
                                      _as_pose(origin)))
         return True
+
+    def wants_search_map(self, t: float) -> bool:
+        """Whether a search-map snapshot at ``t`` would be kept (lets callers skip building one)."""
+        return t - self._last_map_t >= self.map_period - 1e-9
 
     def regions(self, t: float, regions: list) -> None:
         """A snapshot of the (team or robot) inspection regions, kept when it differs from the last."""
