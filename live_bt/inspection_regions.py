@@ -76,6 +76,7 @@ class RegionParams:
     ltf_distance: float = 0.35
     use_expected: bool = True
     max_range: float = 6.0          # STFs farther from the sensor are left for a closer look (drift grows with range)
+    teammate_radius: float = 0.6    # STFs this close to a teammate's position are its body, not an object
     association_radius: float = 0.6
     min_support: int = 3
     expiry_time: float = 60.0
@@ -84,8 +85,9 @@ class RegionParams:
         for key in ("pool_radius", "association_radius", "expiry_time", "max_range"):
             if not getattr(self, key) > 0:
                 raise InputError(f"must be > 0, got {getattr(self, key)}", key=key)
-        if self.ltf_distance < 0:
-            raise InputError(f"must be >= 0, got {self.ltf_distance}", key="ltf_distance")
+        for key in ("ltf_distance", "teammate_radius"):
+            if getattr(self, key) < 0:
+                raise InputError(f"must be >= 0, got {getattr(self, key)}", key=key)
         if int(self.min_support) != self.min_support or self.min_support < 1:
             raise InputError(f"must be an integer >= 1, got {self.min_support}", key="min_support")
         self.min_support = int(self.min_support)
@@ -188,17 +190,22 @@ class InspectionRegions:
         return r
 
     # ------------------------------------------------------------------ the per-scan update
-    def update(self, classification: Classification, camera_seen_fn: CameraSeenFn | None, now: float
-               ) -> list[InspectionRegion]:
+    def update(self, classification: Classification, camera_seen_fn: CameraSeenFn | None, now: float,
+               teammates: np.ndarray | None = None) -> list[InspectionRegion]:
         """Pool and filter this scan's STFs, grow or start regions, retire inspected and stale ones.
 
         ``camera_seen_fn(xy (N, 2)) -> bool (N,)`` tells which points a camera has already seen (for
-        example SearchMap.camera_seen_at). Returns the offered regions."""
+        example SearchMap.camera_seen_at). ``teammates`` (M, 2) are where the other robots are: their
+        bodies are unmapped and often still, so STFs within ``teammate_radius`` of them are dropped.
+        Returns the offered regions."""
         p = self.params
         stf = classification.of(STF)
         if len(stf) and math.isfinite(p.max_range):
             pose = classification.pose
             stf = stf[np.hypot(stf[:, 0] - pose.x, stf[:, 1] - pose.y) <= p.max_range]
+        if len(stf) and teammates is not None and len(teammates) and p.teammate_radius > 0:
+            mates = np.ascontiguousarray(np.asarray(teammates, dtype=np.float64).reshape(-1, 2))
+            stf = stf[~_any_within(np.ascontiguousarray(stf), mates, p.teammate_radius)]
         pooled, counts = pool_points(stf, p.pool_radius)
         if len(pooled) and p.ltf_distance > 0:
             ltf = classification.of(LTF)

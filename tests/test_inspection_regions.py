@@ -200,6 +200,9 @@ def test_support_expiry_revival_claims_and_filters():
     # nor are STFs a camera has already seen
     regions.update(_classification(stf=[[9.0, 9.0]] * 5), lambda xy: xy[:, 0] > 8.5, 1.6)
     assert len(regions.regions) == 1
+    # nor the body of a teammate standing there
+    regions.update(_classification(stf=[[9.0, 9.0]] * 5), None, 1.65, teammates=np.array([[9.2, 9.1]]))
+    assert len(regions.regions) == 1
     # nor, yet, are STFs beyond max_range of the sensor
     regions.update(_classification(stf=[[9.0, 9.0]] * 5, pose=Pose2D(0.0, 9.0, 0.0)), None, 1.7)
     assert len(regions.regions) == 1
