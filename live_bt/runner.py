@@ -39,13 +39,13 @@ def _sim_truth_pose(context: PluginContext, name: str):
     """A function giving the simulator's true pose of ``name`` (None when the plugin is not simulated)."""
     def truth() -> Pose2D | None:
         sim = context.shared.get("sim_world")
-        if sim is None:
-            return None
+        robots = getattr(sim, "robots", None)
+        if sim is None or (isinstance(robots, dict) and name not in robots):
+            return None                    # not simulated (e.g. --robot a1=a1 beside simulated robots)
         for attr in ("true_pose", "truth_pose"):
             fn = getattr(sim, attr, None)
             if callable(fn):
                 return fn(name)
-        robots = getattr(sim, "robots", None)
         body = robots.get(name) if isinstance(robots, dict) else None
         for attr in ("true_pose", "pose", "truth"):
             p = getattr(body, attr, None)

@@ -135,3 +135,9 @@ def test_status_view_lines_and_terminal_frames():
     out = term.getvalue()
     assert "InspectRegion" in out and "3/21" in out and "targets found 1/2" in out
     assert "\x1b[4F" in out                          # the second frame redraws over the first (4 lines)
+
+
+def test_same_mission_on_another_plugin_with_an_override():
+    result = run_mission("live", seed=0, overrides={"a1": "a1"}, time_limit=8.0, plots=False, bag=False)
+    assert result["robots"]["a1"]["path_length"] > 0.5      # the A1 plugin (emulated CAN base) drove its plan
+    assert result["robots"]["hsr"]["path_length"] > 0.5     # beside a simulated HSR
