@@ -205,8 +205,11 @@ def _cast_run(seg, x, y, angles, rmin, rmax, out_r, out_i, w):
 
 
 @njit(cache=True)
-def _cast_many(seg, poses, local_angles, rmin, rmax, out_r, out_i):
-    """Scans from every pose (P, 3) at ascending ``local_angles`` (B,) spanning less than a turn: out (P, B)."""
+def _cast_many(seg, poses, local_angles, rmin, rmax, out_r, out_i, failed):
+    """Scans from every pose (P, 3) at ascending ``local_angles`` (B,) spanning less than a turn: out (P, B).
+
+    A pose whose wrapped beams are not one rotated ascending run (only by rounding) is flagged in ``failed``.
+    """
     n = local_angles.shape[0]
     world = np.empty(n)
     w = np.empty(n)
@@ -214,8 +217,10 @@ def _cast_many(seg, poses, local_angles, rmin, rmax, out_r, out_i):
     for p in range(poses.shape[0]):
         for j in range(n):
             world[j] = poses[p, 2] + local_angles[j]
-        _wrapped_order(world, w, order)
-        _cast_sorted(seg, poses[p, 0], poses[p, 1], world, w, order, rmin, rmax, out_r[p], out_i[p])
+        if _wrapped_order(world, w, order):
+            _cast_sorted(seg, poses[p, 0], poses[p, 1], world, w, order, rmin, rmax, out_r[p], out_i[p])
+        else:
+            failed[p] = True
 
 
 def _check_ranges(range_min: float, range_max: float) -> tuple[float, float]:
@@ -223,6 +228,11 @@ def _check_ranges(range_min: float, range_max: float) -> tuple[float, float]:
     if not (rmin >= 0.0) or not (rmax >= rmin):
         raise ValueError(f"need 0 <= range_min <= range_max, got {rmin}, {rmax}")
     return rmin, rmax
+
+
+def _check_finite(what: str, values: np.ndarray) -> None:
+    if not np.isfinite(values).all():
+        raise ValueError(f"ray casting needs finite {what}, got {values[~np.isfinite(values)][:3]}")
 
 
 class RayCaster:
@@ -240,6 +250,8 @@ class RayCaster:
         of beams at world ``angles`` from (x, y)."""
         rmin, rmax = _check_ranges(range_min, range_max)
         angles = np.ascontiguousarray(np.asarray(angles, dtype=np.float64).ravel())
+        _check_finite("pose", np.array([x, y], dtype=float))
+        _check_finite("angles", angles)
         out_r = np.empty(len(angles))
         out_i = np.empty(len(angles), dtype=np.int64)
         if len(angles):
@@ -255,15 +267,19 @@ class RayCaster:
         rmin, rmax = _check_ranges(range_min, range_max)
         poses = np.ascontiguousarray(np.asarray(poses, dtype=np.float64).reshape(-1, 3))
         local = np.ascontiguousarray(np.asarray(local_angles, dtype=np.float64).ravel())
+        _check_finite("poses", poses)
+        _check_finite("angles", local)
         out_r = np.empty((len(poses), len(local)))
         out_i = np.empty((len(poses), len(local)), dtype=np.int64)
         if not out_r.size:
             return out_r, out_i
+        failed = np.ones(len(poses), dtype=bool)
         if np.all(np.diff(local) >= 0) and local[-1] - local[0] < _TWO_PI:
-            _cast_many(self.segments, poses, local, rmin, rmax, out_r, out_i)
-        else:
-            for p, (x, y, yaw) in enumerate(poses):
-                out_r[p], out_i[p] = self.cast(x, y, yaw + local, rmin, rmax)
+            failed[:] = False
+            _cast_many(self.segments, poses, local, rmin, rmax, out_r, out_i, failed)
+        for p in np.nonzero(failed)[0]:  # beams in no particular order: one pose at a time
+            x, y, yaw = poses[p]
+            out_r[p], out_i[p] = self.cast(x, y, yaw + local, rmin, rmax)
         return out_r, out_i
 
 

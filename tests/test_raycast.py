@@ -125,6 +125,10 @@ def test_empty_map_and_bad_input():
         cast_rays(SQUARE, 1, 1, [0.0], -1.0, 5.0)
     with pytest.raises(ValueError, match=r"\(N, 4\)"):
         RayCaster(np.zeros((3, 3)))
+    with pytest.raises(ValueError, match="finite pose"):
+        cast_rays(SQUARE, np.nan, 1, [0.0])
+    with pytest.raises(ValueError, match="finite angles"):
+        RayCaster(SQUARE).cast_scans([[1, 1, 0]], [0.0, np.inf])
 
 
 def test_cast_scans_equals_single_casts_and_unsorted_angles():
