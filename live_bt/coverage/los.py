@@ -96,3 +96,68 @@ def shortcut_path(mask: np.ndarray, rc_path: np.ndarray) -> np.ndarray:
         return rc
     keep = _shortcut_kernel(np.ascontiguousarray(mask, dtype=np.bool_), rc)
     return rc[keep]
+
+
+@numba.njit(cache=True)
+def _sector_kernel(blocked, sensors, headings, half, depth, n_rays):
+    h, w = blocked.shape
+    n = sensors.shape[0]
+    k_count = headings.shape[0]
+    counts = np.zeros(n * k_count, dtype=np.int64)
+    cap = int(depth * depth * math.tan(half) * 1.3) + int(4 * depth) + 16
+    out = np.empty((n * k_count, cap), dtype=np.int32)
+    stamp = np.full(h * w, -1, dtype=np.int64)
+    max_t = depth / math.cos(half)
+    tan_half = math.tan(half)
+    steps = int(max_t * 2.0) + 1
+    for s in range(n):
+        r0 = sensors[s, 0]
+        c0 = sensors[s, 1]
+        for kk in range(k_count):
+            sid = s * k_count + kk
+            ch = math.cos(headings[kk])
+            sh = math.sin(headings[kk])
+            k = 0
+            for a in range(n_rays):
+                off = -half + 2.0 * half * a / (n_rays - 1)
+                th = headings[kk] + off
+                reach = depth / math.cos(off)  # the ray ends on the triangle's far edge
+                dr = math.sin(th) * 0.5
+                dc = math.cos(th) * 0.5
+                for i in range(steps + 1):
+                    if 0.5 * i > reach:
+                        break
+                    rr = r0 + dr * i
+                    cc = c0 + dc * i
+                    ri = int(math.floor(rr))
+                    ci = int(math.floor(cc))
+                    if ri < 0 or ri >= h or ci < 0 or ci >= w or blocked[ri, ci]:
+                        break
+                    idx = ri * w + ci
+                    if stamp[idx] != sid:
+                        # only cells whose centre is inside the triangle count
+                        yr = ri + 0.5 - r0
+                        xc = ci + 0.5 - c0
+                        along = xc * ch + yr * sh
+                        lat = -xc * sh + yr * ch
+                        if along <= depth and abs(lat) <= along * tan_half + 1e-9:
+                            stamp[idx] = sid
+                            if k < cap:
+                                out[sid, k] = idx
+                                k += 1
+            counts[sid] = k
+    return out, counts
+
+
+def visible_sector_cells(blocked: np.ndarray, sensors_rc: np.ndarray, headings: np.ndarray, hfov: float,
+                         depth_cells: float) -> list[np.ndarray]:
+    """Cells in line of sight inside the camera triangle (apex angle ``hfov``, depth ``depth_cells`` along
+    the heading) of every (sensor, heading) pair, sensor-major: index = sensor * len(headings) + k."""
+    sensors = np.ascontiguousarray(np.asarray(sensors_rc, dtype=np.float64).reshape(-1, 2))
+    heads = np.ascontiguousarray(np.asarray(headings, dtype=np.float64).reshape(-1))
+    half = 0.5 * float(hfov)
+    side = depth_cells / math.cos(half)
+    n_rays = max(8, int(math.ceil(2.0 * half * (side + 1.0) * 1.5)))
+    out, counts = _sector_kernel(np.ascontiguousarray(blocked, dtype=np.bool_), sensors, heads, half,
+                                 float(depth_cells), n_rays)
+    return [out[i, : counts[i]].copy() for i in range(len(counts))]

@@ -1,13 +1,13 @@
 """Weighted greedy set cover (Chvatal): repeatedly take the set with the most new cells per unit cost.
 
 Lazy evaluation keeps it fast: a set's gain only falls as cells get covered, so a stale heap entry is
-re-scored and pushed back until the top entry is current. A final pass drops sets made redundant.
+re-scored and pushed back until the top entry is current (numba kernel on the sets in CSR form).
+A final pass drops sets made redundant by later choices.
 """
 
 from __future__ import annotations
 
-import heapq
-
+import numba
 import numpy as np
 
 
@@ -19,44 +19,106 @@ def greedy_set_cover(sets: list[np.ndarray], universe: np.ndarray, costs: np.nda
     than ``min_gain`` new cells are never taken.
     """
     need = np.asarray(universe, dtype=bool).copy()
-    costs = np.ones(len(sets)) if costs is None else np.asarray(costs, dtype=float)
-    sets = [s[need[s]] for s in sets]
+    costs = np.ones(len(sets)) if costs is None else np.asarray(costs, dtype=np.float64)
+    if not sets:
+        return []
+    lens = np.array([len(s) for s in sets], dtype=np.int64)
+    indptr = np.concatenate([[0], np.cumsum(lens)]).astype(np.int64)
+    indices = np.concatenate(sets).astype(np.int64) if indptr[-1] else np.zeros(0, np.int64)
+    keep = need[indices]  # only cells still to cover matter
+    seg = np.repeat(np.arange(len(sets)), lens)
+    indices = indices[keep]
+    indptr = np.concatenate([[0], np.cumsum(np.bincount(seg[keep], minlength=len(sets)))]).astype(np.int64)
     coverable = np.zeros_like(need)
-    for s in sets:
-        coverable[s] = True
-    coverable &= need
+    coverable[indices] = True
     total = int(coverable.sum())
     if total == 0:
         return []
     stop_at = total - int(np.floor((1.0 - goal) * total + 1e-9))
-    heap = [(-len(s) / costs[i], i) for i, s in enumerate(sets) if len(s)]
-    heapq.heapify(heap)
-    chosen: list[int] = []
+    chosen = _lazy_greedy(indptr, indices, costs, need, stop_at, min_gain)
+    return _drop_redundant(indptr, indices, list(chosen), need.size)
+
+
+@numba.njit(cache=True)
+def _lazy_greedy(indptr, indices, costs, need, stop_at, min_gain):
+    m = len(indptr) - 1
+    # binary max-heap of (score, set) as two arrays
+    score = np.empty(m, dtype=np.float64)
+    item = np.empty(m, dtype=np.int64)
+    size = 0
+    for i in range(m):
+        g = indptr[i + 1] - indptr[i]
+        if g > 0:
+            score[size] = g / costs[i]
+            item[size] = i
+            size += 1
+    for k in range(size // 2 - 1, -1, -1):
+        _sift_down(score, item, k, size)
+    chosen = []
     covered = 0
-    while heap and covered < stop_at:
-        neg, i = heapq.heappop(heap)
-        gain = int(need[sets[i]].sum())
+    while size > 0 and covered < stop_at:
+        i = item[0]
+        size -= 1
+        score[0] = score[size]
+        item[0] = item[size]
+        _sift_down(score, item, 0, size)
+        gain = 0
+        for p in range(indptr[i], indptr[i + 1]):
+            if need[indices[p]]:
+                gain += 1
         if gain < min_gain:
             continue
-        score = gain / costs[i]
-        if heap and score < -heap[0][0] - 1e-12:
-            heapq.heappush(heap, (-score, i))
+        s = gain / costs[i]
+        if size > 0 and s < score[0] - 1e-12:
+            score[size] = s
+            item[size] = i
+            size += 1
+            _sift_up(score, item, size - 1)
             continue
         chosen.append(i)
-        need[sets[i]] = False
+        for p in range(indptr[i], indptr[i + 1]):
+            need[indices[p]] = False
         covered += gain
-    return _drop_redundant(sets, chosen, coverable.size)
+    return chosen
 
 
-def _drop_redundant(sets: list[np.ndarray], chosen: list[int], n: int) -> list[int]:
+@numba.njit(cache=True)
+def _sift_down(score, item, k, size):
+    while True:
+        a = 2 * k + 1
+        if a >= size:
+            return
+        b = a + 1
+        if b < size and score[b] > score[a]:
+            a = b
+        if score[a] <= score[k]:
+            return
+        score[a], score[k] = score[k], score[a]
+        item[a], item[k] = item[k], item[a]
+        k = a
+
+
+@numba.njit(cache=True)
+def _sift_up(score, item, k):
+    while k > 0:
+        p = (k - 1) // 2
+        if score[p] >= score[k]:
+            return
+        score[p], score[k] = score[k], score[p]
+        item[p], item[k] = item[k], item[p]
+        k = p
+
+
+def _drop_redundant(indptr, indices, chosen: list[int], n: int) -> list[int]:
     """Remove chosen sets (latest first) whose every cell another chosen set also covers."""
     count = np.zeros(n, dtype=np.int64)
     for i in chosen:
-        count[sets[i]] += 1  # cells within one set are distinct
+        count[indices[indptr[i]:indptr[i + 1]]] += 1  # cells within one set are distinct
     keep = []
     for i in reversed(chosen):
-        if len(sets[i]) and np.all(count[sets[i]] > 1):
-            count[sets[i]] -= 1
+        cells = indices[indptr[i]:indptr[i + 1]]
+        if len(cells) and np.all(count[cells] > 1):
+            count[cells] -= 1
         else:
             keep.append(i)
     keep.reverse()

@@ -6,15 +6,13 @@ direction of travel), camera sets the camera triangle at a few headings; both cl
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 from scipy import ndimage
 
 from ..fov import FoV, camera_triangle, lidar_rectangle
 from ..geometry import Pose2D
 from .grid import PlanningGrid
-from .los import visible_cells
+from .los import visible_cells, visible_sector_cells
 
 
 def sample_positions(region: np.ndarray, spacing_cells: float, rng: np.random.Generator,
@@ -63,24 +61,10 @@ def camera_sets(pg: PlanningGrid, cells: np.ndarray, headings: np.ndarray, hfov:
 
     Returns the sets and, per set, the candidate index and the heading.
     """
-    side = max_range / math.cos(hfov / 2.0)
-    vis = visible_cells(pg.blocked, cells + 0.5, side / pg.resolution)
-    w = pg.shape[1]
-    tan_half = math.tan(hfov / 2.0)
-    sets, owner, yaw = [], [], []
-    cos_h, sin_h = np.cos(headings), np.sin(headings)
-    for i, v in enumerate(vis):
-        r, c = np.divmod(v, w)
-        dy = (r - cells[i, 0]) * pg.resolution
-        dx = (c - cells[i, 1]) * pg.resolution
-        for k in range(len(headings)):
-            along = dx * cos_h[k] + dy * sin_h[k]
-            lateral = -dx * sin_h[k] + dy * cos_h[k]
-            inside = (along >= -1e-9) & (along <= max_range) & (np.abs(lateral) <= along * tan_half + 1e-9)
-            sets.append(v[inside])
-            owner.append(i)
-            yaw.append(headings[k])
-    return sets, np.array(owner, dtype=np.int64), np.array(yaw, dtype=float)
+    sets = visible_sector_cells(pg.blocked, cells + 0.5, headings, hfov, max_range / pg.resolution)
+    owner = np.repeat(np.arange(len(cells), dtype=np.int64), len(headings))
+    yaw = np.tile(np.asarray(headings, dtype=float), len(cells))
+    return sets, owner, yaw
 
 
 def fov_of(kind: str, pose: Pose2D, robot) -> FoV:
