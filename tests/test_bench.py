@@ -133,7 +133,7 @@ def test_summary_numbers(tmp_path):
 
 def test_cli_quick_writes_report(tmp_path, capsys):
     out = tmp_path / "bench"
-    rc = cli.main(["--quick", "--out", str(out), "--jobs", "1", "--no-progress"], trial_fn=fake_trial)
+    rc = cli.main(["--quick", "--out", str(out), "--jobs", "1", "--no-progress"], trial_fn=fake_trial, oracle=None)
     assert rc == 0
     assert len(read_csv(out / "trials.csv")) == 4 * 1 * 2
     summary = json.loads((out / "summary.json").read_text())
@@ -144,7 +144,7 @@ def test_cli_quick_writes_report(tmp_path, capsys):
         assert (out / png).read_bytes()[:4] == b"\x89PNG"
     assert "report:" in capsys.readouterr().out
     # --report-only runs nothing and rebuilds the same report
-    rc = cli.main(["--quick", "--out", str(out), "--report-only"], trial_fn=None)
+    rc = cli.main(["--quick", "--out", str(out), "--report-only"], trial_fn=None, oracle=None)
     assert rc == 0 and (out / "report.md").read_text().count("|") == report.count("|")
 
 
@@ -166,3 +166,24 @@ def test_default_trial_passes_only_mission_seed_ic_and_targets(tmp_path, monkeyp
     outputs = {k: seen.pop(k) for k in ("bag", "plots")}
     assert seen == {"mission": "live_realloc", "seed": 7, "initial_condition": 2, "targets": 4, "out_dir": tmp_path}
     assert outputs == {"bag": False, "plots": True}   # output choices only, nothing the simulation reads
+
+
+def test_oracle_lengths_computed_once_per_cell_and_cached(tmp_path, monkeypatch):
+    from live_bt.bench import oracle
+
+    calls_ = []
+
+    def fake_oracle(mission, ic, ts, seed=0):
+        calls_.append((mission, ic, ts))
+        return 10.0 * (ic + 1) + ts
+
+    monkeypatch.setattr(oracle, "oracle_length", fake_oracle)
+    results = [{"setting": s, "initial_condition": ic, "target_set": ts, "seed": seed}
+               for s in ("lidar_cpp", "live") for ic in (0, 1) for ts in (0, 3) for seed in (0, 1)]
+    oracle.fill_oracle(tmp_path, results)
+    assert len(calls_) == 4
+    assert {(r["initial_condition"], r["target_set"], r["oracle_length"]) for r in results} == {
+        (0, 0, 10.0), (0, 3, 13.0), (1, 0, 20.0), (1, 3, 23.0)}
+    again = [dict(r, oracle_length=None) for r in results]
+    oracle.fill_oracle(tmp_path, again)                 # from oracle.json, nothing recomputed
+    assert len(calls_) == 4 and again[-1]["oracle_length"] == 23.0

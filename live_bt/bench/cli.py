@@ -51,7 +51,20 @@ def build_parser() -> argparse.ArgumentParser:
     return p
 
 
-def main(argv: list[str] | None = None, trial_fn=run_mission_trial) -> int:
+def default_oracle(out_dir: Path):
+    """Fill in each trial's oracle length (live_bt.coverage.oracle_plan), warning instead of failing."""
+    def annotate(results: list[dict]) -> None:
+        from .oracle import fill_oracle
+
+        try:
+            fill_oracle(out_dir, results)
+        except Exception as exc:  # noqa: BLE001 - a missing oracle must not lose the bench
+            print(f"live-bt bench: no oracle lengths ({type(exc).__name__}: {exc})", file=sys.stderr)
+    return annotate
+
+
+def main(argv: list[str] | None = None, trial_fn=run_mission_trial, oracle=default_oracle) -> int:
+    """Run the bench; ``trial_fn(trial, dir) -> result`` and ``oracle(out_dir) -> annotate`` are injectable."""
     args = build_parser().parse_args(argv)
     ics = args.initial_conditions or (QUICK["initial_conditions"] if args.quick else
                                       list(range(N_INITIAL_CONDITIONS)))
@@ -68,7 +81,7 @@ def main(argv: list[str] | None = None, trial_fn=run_mission_trial) -> int:
     if trial_fn is run_mission_trial and args.bags:
         trial_fn = functools.partial(run_mission_trial, bag=True)
     res = run_bench(out, trials, trial_fn, jobs=jobs, progress=not args.no_progress and not args.report_only,
-                    run_missing=not args.report_only)
+                    run_missing=not args.report_only, annotate=oracle(out) if oracle else None)
     elapsed = time.perf_counter() - t0
     summary = write_report(out, res["results"], command,
                            extra={"command": command, "elapsed_s": round(elapsed, 1), "jobs": jobs,

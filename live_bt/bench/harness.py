@@ -135,11 +135,13 @@ class Progress:
 
 
 def run_bench(out_dir: str | os.PathLike, trials: list[Trial], trial_fn: TrialFn = run_mission_trial,
-              jobs: int = 1, progress: bool = True, stream=None, run_missing: bool = True) -> dict:
+              jobs: int = 1, progress: bool = True, stream=None, run_missing: bool = True,
+              annotate: Callable[[list[dict]], Any] | None = None) -> dict:
     """Run every trial not yet complete under ``out_dir`` (``jobs`` processes), then write trials.csv
     from all complete trials. Returns {"results", "ran", "skipped", "missing", "errors"}.
 
-    With ``run_missing`` False nothing is run (rebuild the CSV from what is there)."""
+    With ``run_missing`` False nothing is run (rebuild the CSV from what is there). ``annotate(results)``
+    may add columns (e.g. the oracle length) before the CSV is written."""
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     results: dict[str, dict] = {}
@@ -180,6 +182,8 @@ def run_bench(out_dir: str | os.PathLike, trials: list[Trial], trial_fn: TrialFn
     if bar:
         bar.close()
     ordered = [results[t.key] for t in trials if t.key in results]
+    if annotate is not None and ordered:
+        annotate(ordered)
     write_trials_csv(out / "trials.csv", ordered)
     return {"results": ordered, "ran": len(todo) - len(errors), "skipped": resumed,
             "missing": missing, "errors": errors}
