@@ -118,6 +118,26 @@ def test_extract_segments_of_a_block_is_its_centre_outline():
     assert set(np.round(xs.ravel(), 9)) == {13.5, 17.5} and set(np.round(ys.ravel(), 9)) == {22.5, 24.5}
 
 
+def test_extract_segments_follows_a_rotated_origin():
+    data = np.zeros((6, 6), dtype=np.int8)
+    data[1:3, 1:4] = 100
+    g = OccupancyGrid(data, 0.5, Pose2D(2.0, 1.0, np.pi / 2))
+    segs = extract_segments(g).segments
+    ends = np.round(np.vstack([segs[:, :2], segs[:, 2:]]), 9)
+    want = np.round(g.cell_to_world(np.array([1, 1, 2, 2]), np.array([1, 3, 1, 3])), 9)
+    assert {tuple(p) for p in ends} == {tuple(p) for p in want}
+
+
+def test_rasterize_with_given_bounds_and_burn_into_rotated_grid():
+    g = rasterize(ROOM, 0.5, padding=0.0, bounds=(-2.0, -2.0, 6.0, 5.0))
+    assert g.origin == Pose2D(-2.0, -2.0) and g.shape == (14, 16)
+    assert g.data[g.world_to_cell(np.array([1.0, 0.0]))] == 100
+    rot = OccupancyGrid(np.zeros((8, 8), dtype=np.int8), 0.5, Pose2D(0.0, 0.0, np.pi / 2))
+    burn_segments(rot, np.array([[-0.25, 0.1, -0.25, 3.9]]))  # along the grid's x axis, world +y
+    rows, cols = np.nonzero(rot.data)
+    assert set(rows.tolist()) == {0} and set(cols.tolist()) == set(range(8))
+
+
 def test_extract_segments_thin_wall_becomes_its_centre_line():
     data = np.zeros((5, 12), dtype=np.int8)
     data[2, 1:11] = 100
