@@ -3,7 +3,8 @@
 For the shipped apartment (3 initial conditions), AHG_Apartment (../shared/data/amrl_maps, rasterized at
 0.05 m; start at its first navigation node) and the Nav2 depot occupancy map: total length, makespan,
 coverage of reachable free cells by the setting's footprint, waypoints and plan time (median of --reps
-runs, one process = one core). The team is the shipped missions' A1 + HSR.
+runs: CPU time of this single-threaded process, i.e. one core, and wall time, which a loaded machine
+inflates). The team is the shipped missions' A1 + HSR.
 Goals (issue 5): apartment Lidar CPP >= 99 %, Visual CPP >= 95 %, plan time <= 5 s each.
 Usage: python benchmarks/coverage_plan.py [--data DIR] [--reps 3] [--maps apartment,ahg,depot]
 """
@@ -66,12 +67,14 @@ def cases(data: Path, which: set[str]):
 
 
 def run(planner, grid, team, setting, reps):
-    times, plan = [], None
+    """The plan and the median CPU time of the process (one core: the planner is single threaded) and wall time."""
+    cpu, wall, plan = [], [], None
     for _ in range(reps):
-        t0 = time.perf_counter()
+        c0, t0 = time.process_time(), time.perf_counter()
         plan = planner(grid, team, setting)
-        times.append(time.perf_counter() - t0)
-    return plan, statistics.median(times)
+        cpu.append(time.process_time() - c0)
+        wall.append(time.perf_counter() - t0)
+    return plan, statistics.median(cpu), statistics.median(wall)
 
 
 def main() -> None:
@@ -86,21 +89,21 @@ def main() -> None:
         print(f"(no {args.data}: apartment only)")
     plan_coverage(*next(cases(args.data, {"apartment"}))[1:], "lidar_cpp")  # warm the numba cache
     print(f"{'map':16s} {'setting':10s} {'planner':8s} {'total m':>8s} {'makespan s':>10s} {'coverage':>8s} "
-          f"{'wps':>4s} {'time s':>7s}  per robot (m)")
+          f"{'wps':>4s} {'cpu s':>6s} {'wall s':>6s}  per robot (m)")
     apt_times = {"lidar_cpp": [], "visual_cpp": []}
     for name, grid, team in cases(args.data, which):
         for setting in ("lidar_cpp", "visual_cpp"):
             for label, planner in (("ours", plan_coverage), ("baseline", baseline_plan)):
                 reps = args.reps if label == "ours" else 1
-                plan, t = run(planner, grid, team, setting, reps)
+                plan, t, wall = run(planner, grid, team, setting, reps)
                 per = ", ".join(f"{n} {p.length:.1f}" for n, p in plan.plans.items())
                 print(f"{name:16s} {setting:10s} {label:8s} {plan.total_length:8.1f} {plan.makespan:10.1f} "
-                      f"{100 * plan.coverage:7.2f}% {plan.waypoint_count:4d} {t:7.2f}  {per}", flush=True)
+                      f"{100 * plan.coverage:7.2f}% {plan.waypoint_count:4d} {t:6.2f} {wall:6.2f}  {per}", flush=True)
                 if label == "ours" and name.startswith("apartment"):
                     apt_times[setting].append(t)
     if apt_times["lidar_cpp"]:
-        print(f"apartment lidar_cpp plan time median: {statistics.median(apt_times['lidar_cpp']):.2f} s")
-        print(f"apartment visual_cpp plan time median: {statistics.median(apt_times['visual_cpp']):.2f} s")
+        print(f"apartment lidar_cpp plan cpu time median: {statistics.median(apt_times['lidar_cpp']):.2f} s")
+        print(f"apartment visual_cpp plan cpu time median: {statistics.median(apt_times['visual_cpp']):.2f} s")
 
 
 if __name__ == "__main__":
