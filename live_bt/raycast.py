@@ -236,7 +236,11 @@ def _check_finite(what: str, values: np.ndarray) -> None:
 
 
 class RayCaster:
-    """Ray caster over fixed segments (N, 4) (or a VectorMap), for repeated casts from many poses."""
+    """Ray caster over fixed segments (N, 4) (or a VectorMap), for repeated casts from many poses.
+
+    ``extra`` segments (M, 4) given to a cast (clutter, targets, people that move) are cast against as well;
+    their hits are reported as indices N .. N + M - 1.
+    """
 
     def __init__(self, segments):
         self.segments = np.ascontiguousarray(_as_segments(segments))
@@ -244,11 +248,18 @@ class RayCaster:
     def __len__(self) -> int:
         return len(self.segments)
 
+    def _with(self, extra) -> np.ndarray:
+        if extra is None:
+            return self.segments
+        extra = _as_segments(extra)
+        return np.ascontiguousarray(np.vstack([self.segments, extra])) if len(extra) else self.segments
+
     def cast(self, x: float, y: float, angles, range_min: float = 0.0,
-             range_max: float = np.inf) -> tuple[np.ndarray, np.ndarray]:
+             range_max: float = np.inf, extra=None) -> tuple[np.ndarray, np.ndarray]:
         """Ranges (float64, ``range_max`` where nothing is hit) and hit segment index (int64, -1 none)
         of beams at world ``angles`` from (x, y)."""
         rmin, rmax = _check_ranges(range_min, range_max)
+        seg = self._with(extra)
         angles = np.ascontiguousarray(np.asarray(angles, dtype=np.float64).ravel())
         _check_finite("pose", np.array([x, y], dtype=float))
         _check_finite("angles", angles)
@@ -256,15 +267,16 @@ class RayCaster:
         out_i = np.empty(len(angles), dtype=np.int64)
         if len(angles):
             w = np.empty(len(angles))
-            if not _cast_run(self.segments, float(x), float(y), angles, rmin, rmax, out_r, out_i, w):
+            if not _cast_run(seg, float(x), float(y), angles, rmin, rmax, out_r, out_i, w):
                 order = np.argsort(w, kind="stable")  # beams in no particular order: sort them here
-                _cast_sorted(self.segments, float(x), float(y), angles, w, order, rmin, rmax, out_r, out_i)
+                _cast_sorted(seg, float(x), float(y), angles, w, order, rmin, rmax, out_r, out_i)
         return out_r, out_i
 
     def cast_scans(self, poses, local_angles, range_min: float = 0.0,
-                   range_max: float = np.inf) -> tuple[np.ndarray, np.ndarray]:
+                   range_max: float = np.inf, extra=None) -> tuple[np.ndarray, np.ndarray]:
         """Scans from many poses (P, 3: x, y, yaw) at beam angles relative to each yaw: (P, B) ranges, indices."""
         rmin, rmax = _check_ranges(range_min, range_max)
+        seg = self._with(extra)
         poses = np.ascontiguousarray(np.asarray(poses, dtype=np.float64).reshape(-1, 3))
         local = np.ascontiguousarray(np.asarray(local_angles, dtype=np.float64).ravel())
         _check_finite("poses", poses)
@@ -276,10 +288,10 @@ class RayCaster:
         failed = np.ones(len(poses), dtype=bool)
         if np.all(np.diff(local) >= 0) and local[-1] - local[0] < _TWO_PI:
             failed[:] = False
-            _cast_many(self.segments, poses, local, rmin, rmax, out_r, out_i, failed)
+            _cast_many(seg, poses, local, rmin, rmax, out_r, out_i, failed)
         for p in np.nonzero(failed)[0]:  # beams in no particular order: one pose at a time
             x, y, yaw = poses[p]
-            out_r[p], out_i[p] = self.cast(x, y, yaw + local, rmin, rmax)
+            out_r[p], out_i[p] = RayCaster(seg).cast(x, y, yaw + local, rmin, rmax)
         return out_r, out_i
 
 

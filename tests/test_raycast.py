@@ -160,3 +160,14 @@ def test_real_maps_match_brute_force(shared_data, name):
             rr, ri = cast_rays_reference(segs, x, y, yaw + angles, 0.02, 20.0)
             np.testing.assert_allclose(r, rr, atol=1e-9)
             assert np.array_equal(i >= 0, ri >= 0)
+
+
+def test_extra_segments_are_cast_against_and_indexed_after_the_static_ones():
+    caster = RayCaster(SQUARE)
+    person = np.array([[2.5, 0.5, 2.5, 1.5]])  # a short obstacle in front of the +x wall
+    r, i = caster.cast(1.0, 1.0, [0.0, np.pi / 2], extra=person)
+    assert list(i) == [4, 2] and r == pytest.approx([1.5, 3.0])
+    R, I = caster.cast_scans([[1.0, 1.0, 0.0]], [0.0, np.pi / 2], extra=person)
+    assert list(I[0]) == [4, 2] and R[0] == pytest.approx([1.5, 3.0])
+    r, i = caster.cast(1.0, 1.0, [0.0])  # the caster itself is unchanged
+    assert i[0] == 1 and r[0] == pytest.approx(3.0)

@@ -183,6 +183,7 @@ def test_bad_images_name_the_image_file(tmp_path):
     pgm.write_bytes(good[:-2])  # truncated pixels
     err = _errs(lambda: load_ros_map(y))
     assert err.location.file == str(pgm) and "truncated" in str(err) and "3 x 2" in str(err)
+    assert f"the image of {y}:1" in str(err)
     pgm.write_bytes(b"\x89PNG\r\n\x1a\n....")  # a PNG named .pgm
     assert "PNG" in str(_errs(lambda: load_ros_map(y)))
     pgm.write_bytes(b"P5\n3 ")  # header cut short

@@ -400,13 +400,17 @@ def load_ros_map(yaml_path: str | Path) -> OccupancyGrid:
         raise MapFormatError(f"image file {str(image_path)!r} not found",
                              SourceLocation(str(yaml_path), lines.get("image", 0)), key="image")
     alpha = None
-    if suffix == ".png":
-        shade, alpha = read_png(image_path)
-        pixels, maxval = np.round(shade * 65535.0), 65535
-        if meta.mode == "raw":
-            pixels, maxval = np.round(shade * 255.0), 255
-    else:
-        pixels, maxval = read_pgm(image_path)
+    try:
+        if suffix == ".png":
+            shade, alpha = read_png(image_path)
+            pixels, maxval = np.round(shade * 65535.0), 65535
+            if meta.mode == "raw":
+                pixels, maxval = np.round(shade * 255.0), 255
+        else:
+            pixels, maxval = read_pgm(image_path)
+    except MapFormatError as e:  # name the YAML line that points at the bad image too
+        raise MapFormatError(f"{e.message} (the image of {yaml_path}:{lines.get('image', 0)})", e.location,
+                             key=e.key) from None
     raw = yaml.safe_load(yaml_path.read_text())
     for key, actual in (("width", pixels.shape[1]), ("height", pixels.shape[0])):
         if key in raw and raw[key] != actual:
