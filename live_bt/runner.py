@@ -8,8 +8,10 @@ plots, bag) through live_bt.results.writer and returns the result record.
 from __future__ import annotations
 
 import os
+import re
 import time
 from collections.abc import Callable
+from difflib import get_close_matches
 from pathlib import Path
 from typing import Any
 
@@ -56,6 +58,17 @@ def _sim_truth_pose(context: PluginContext, name: str):
     return truth
 
 
+def _hint(message: str) -> str:
+    """A 'did you mean' for a plugin's "unknown ... ['x']; valid: [...]" message (plugins only list names)."""
+    m = re.search(r"\[([^\]]*)\][^\[]*valid[^\[]*\[([^\]]*)\]", message)
+    if not m:
+        return ""
+    unknown = re.findall(r"'([^']+)'", m.group(1))
+    valid = re.findall(r"'([^']+)'", m.group(2))
+    hints = [f"'{u}' -> '{close[0]}'" for u in unknown if (close := get_close_matches(u, valid, n=1))]
+    return f" Did you mean {', '.join(hints)}?" if hints else ""
+
+
 def _make_robots(mission: Mission, world, targets: list[str], ic: int, context: PluginContext):
     from .coverage.team import RobotSpec
 
@@ -79,12 +92,30 @@ def _make_robots(mission: Mission, world, targets: list[str], ic: int, context: 
         except InputError as exc:
             raise InputError(exc.message, entry.params_loc, f"params.{exc.key}" if exc.key else "params") from None
         except (KeyError, ValueError, TypeError) as exc:
-            msg = exc.args[0] if exc.args else str(exc)
-            raise InputError(f"plugin '{entry.plugin}' refused its parameters: {msg}", entry.params_loc,
-                             "params") from None
+            msg = str(exc.args[0] if exc.args else exc)
+            raise InputError(f"plugin '{entry.plugin}' refused its parameters: {msg}{_hint(msg)}",
+                             entry.params_loc, "params") from None
         plugins[entry.name] = plugin
         specs.append(RobotSpec.from_model(entry.name, start, entry.model))
     return plugins, specs
+
+
+def check_simulated_params(mission: Mission, initial_condition: int = 0) -> None:
+    """Build the mission's simulated robots once (in a throwaway world) so bad ``params`` fail at validation.
+
+    Only plugin ``sim``: creating a hardware plugin could open devices or networks.
+    """
+    world = mission.world
+    if world is None or not any(e.plugin == "sim" for e in mission.team):
+        return
+    sim_only = Mission(**{**mission.__dict__, "team": [e for e in mission.team if e.plugin == "sim"]})
+    targets = list(world.target_sets[0]) if world.target_sets else list(world.targets)
+    ic = min(initial_condition, max(len(world.initial_conditions) - 1, 0))
+    context = PluginContext(clock=SimClock(), world=world, seed=0, shared={},
+                            options={"initial_condition": ic, "targets": targets})
+    plugins, _ = _make_robots(sim_only, world, targets, ic, context)
+    for plugin in plugins.values():
+        plugin.close()
 
 
 def _make_server(mission: Mission, world, specs, targets, clock, seed):

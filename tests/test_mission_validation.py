@@ -222,3 +222,11 @@ def test_cli_validate_exits_nonzero_without_traceback(tmp_path, capsys):
     assert "OK" in capsys.readouterr().out
     assert cli_main(["validate", "liv"]) == 2
     assert "Did you mean 'live'" in capsys.readouterr().err
+
+
+def test_validate_checks_simulated_robot_params(tmp_path, capsys):
+    p = write(tmp_path, BASE.replace("    model: {kind: a1}", "    model: {kind: a1}\n    params: {fall_hazard: 0.1}"))
+    assert cli_main(["validate", str(p)]) == 2
+    err = capsys.readouterr().err
+    assert f"m.yaml:{line_of(p, 'fall_hazard')}:" in err and "'params'" in err
+    assert "Did you mean 'fall_hazard' -> 'fall_hazard_per_m'?" in err and "Traceback" not in err
