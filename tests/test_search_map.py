@@ -5,6 +5,8 @@ import math
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from live_bt.errors import InputError
 from live_bt.fov import camera_triangle, lidar_rectangle
@@ -216,3 +218,22 @@ def test_incremental_entropy_stays_exact_with_a_soft_model_and_hits():
 def test_rotated_grid_origin_is_refused():
     with pytest.raises(InputError, match="origin"):
         SearchMap(OccupancyGrid(np.zeros((4, 4), np.int8), 0.1, Pose2D(0.0, 0.0, 0.3)))
+
+
+@settings(max_examples=30, deadline=None)
+@given(x=st.floats(-2.0, 12.0), y=st.floats(-2.0, 10.0), yaw=st.floats(-math.pi, math.pi),
+       camera=st.booleans(), size=st.floats(0.3, 5.0))
+def test_an_update_only_touches_visible_cells_inside_the_fov(x, y, yaw, camera, size):
+    sm = room_map()
+    before = sm.prob.copy()
+    pose = Pose2D(x, y, yaw)
+    fov = camera_triangle(pose, 1.0, size) if camera else lidar_rectangle(pose, size / 2, size)
+    n = sm.update(fov)
+    xs, ys = cell_centres(sm)
+    inside = fov.contains(np.column_stack([xs.ravel(), ys.ravel()])).reshape(sm.shape)
+    changed = sm.prob != before
+    layer = sm.camera_seen if camera else sm.lidar_seen
+    assert not (changed & ~inside).any() and not (layer & ~inside).any()
+    assert np.all(sm.prob[changed] == 0.0) and not (changed & sm.static).any()
+    assert n == int(layer.sum())
+    assert sm.entropy() == pytest.approx(sm.entropy_exact(), rel=1e-12, abs=1e-9)
