@@ -7,7 +7,7 @@ import math
 
 import numpy as np
 import pytest
-from coverage_maps import box_map, grid, rooms_with_closet, two_rooms, wall
+from test_coverage_maps import box_map, grid, rooms_with_closet, two_rooms, wall
 
 from live_bt.coverage import RobotSpec, oracle_plan, plan_coverage
 from live_bt.coverage.geodesic import GeodesicGraph

@@ -6,7 +6,7 @@ import math
 
 import numpy as np
 import pytest
-from coverage_maps import two_rooms
+from test_coverage_maps import two_rooms
 
 from live_bt.coverage.geodesic import GeodesicGraph
 from live_bt.coverage.grid import planning_grid

@@ -6,7 +6,7 @@ import math
 
 import numpy as np
 import pytest
-from coverage_maps import rooms_with_closet, two_rooms
+from test_coverage_maps import rooms_with_closet, two_rooms
 
 from live_bt.coverage import RobotSpec, baseline_plan, plan_coverage, replan_coverage
 from live_bt.coverage.grid import planning_grid

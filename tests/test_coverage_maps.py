@@ -1,4 +1,4 @@
-"""Small synthetic maps for the coverage tests (walls drawn as occupied cells on an OccupancyGrid)."""
+"""Small synthetic maps for the coverage tests (walls as occupied cells), and checks that they are as described."""
 
 from __future__ import annotations
 
@@ -41,3 +41,23 @@ def rooms_with_closet() -> OccupancyGrid:
     wall(d, 0.0, 4.4, 1.6, 4.5)
     wall(d, 1.5, 4.4, 1.6, 6.0)
     return grid(d)
+
+
+def test_two_rooms_door_is_the_only_way_through():
+    from scipy import ndimage
+
+    d = two_rooms().data
+    free = d == 0
+    lab, n = ndimage.label(free)
+    assert n == 1                                     # one free region: the rooms connect
+    sealed = free.copy()
+    sealed[25:36, 60:62] = False                      # close the door
+    assert ndimage.label(sealed)[1] == 2
+
+
+def test_closet_is_sealed():
+    from scipy import ndimage
+
+    lab, n = ndimage.label(rooms_with_closet().data == 0)
+    assert n == 2
+    assert lab[50, 8] != lab[10, 30]                  # inside the closet vs the left room
