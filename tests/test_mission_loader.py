@@ -132,3 +132,22 @@ def test_cli_schema_and_tree(tmp_path, capsys):
     assert "FollowCoverage" in printed and "⟨subtree Inspect⟩" in printed and "└── ▶ ReportFailure" in printed
     text = dot.read_text()
     assert text.startswith('digraph "live"') and text.count("->") == text.count("[label=") - 1
+
+
+def test_cli_delegates_bench_and_ros_commands(monkeypatch, capsys):
+    import sys
+    import types
+
+    seen = {}
+    fake_bench = types.ModuleType("live_bt.bench.cli")
+    fake_bench.main = lambda argv: seen.setdefault("bench", argv) and 0
+    monkeypatch.setitem(sys.modules, "live_bt.bench.cli", fake_bench)
+    assert cli_main(["bench", "--quick", "--seeds", "2"]) == 0
+    assert seen["bench"] == ["--quick", "--seeds", "2"]
+    fake_ros = types.ModuleType("live_bt.ros2.commands")
+    fake_ros.main = lambda cmd, argv: seen.setdefault("ros", (cmd, argv)) and 0
+    monkeypatch.setitem(sys.modules, "live_bt.ros2.commands", fake_ros)
+    assert cli_main(["sim-ros", "live"]) == 0 and seen["ros"] == ("sim-ros", ["live"])
+    monkeypatch.setitem(sys.modules, "live_bt.ros2.commands", None)      # the ROS layer not installed
+    assert cli_main(["server", "live"]) == 2
+    assert "needs the ROS 2 layer" in capsys.readouterr().err
