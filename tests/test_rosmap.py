@@ -107,6 +107,10 @@ def test_grid_helpers():
         OccupancyGrid(np.array([[101]]), 0.1)
     with pytest.raises(ValueError, match="2-D"):
         OccupancyGrid(np.zeros(3), 0.1)
+    with pytest.raises(ValueError, match="bool mask"):
+        OccupancyGrid(np.zeros((2, 2), dtype=bool), 0.1)
+    with pytest.raises(ValueError, match="positive"):
+        OccupancyGrid(np.zeros((2, 2)), 0.0)
 
 
 @pytest.mark.parametrize("mode", ["trinary", "raw", "scale"])

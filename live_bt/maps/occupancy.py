@@ -38,6 +38,10 @@ class OccupancyGrid:
         data = np.asarray(self.data)
         if data.ndim != 2:
             raise ValueError(f"OccupancyGrid data must be 2-D (H, W), got shape {data.shape}")
+        if data.dtype == bool:
+            raise ValueError("OccupancyGrid data must be int8 -1/0..100, not a bool mask (np.where(mask, 100, 0))")
+        if data.dtype.kind == "f" and not np.isfinite(data).all():
+            raise ValueError("OccupancyGrid data must be finite")
         if np.any((data < -1) | (data > 100)):
             raise ValueError("OccupancyGrid data must hold -1 (unknown) or 0..100")
         self.data = data.astype(np.int8, copy=False)
