@@ -271,3 +271,42 @@ def test_follow_coverage_unreachable_waypoint(tmp_path, unreachable_skips):
         assert root.status == Status.SUCCESS and [g.x for g in robot.goals] == [1, 2, 3]
     else:
         assert root.status == Status.FAILURE and ctx.last_failure is FailureReason.UNREACHABLE
+
+
+@pytest.mark.parametrize("tree,ticks,expected", [
+    ("root: {Retry: {num_failures: 3, child: AlwaysFailure}}", 3, [Status.RUNNING, Status.RUNNING, Status.FAILURE]),
+    ("root: {Inverter: {child: AlwaysFailure}}", 1, [Status.SUCCESS]),
+    ("root: {OneShot: {child: AlwaysSuccess}}", 2, [Status.SUCCESS, Status.SUCCESS]),
+    ("root: {Repeat: {num_success: 2, child: AlwaysSuccess}}", 2, [Status.RUNNING, Status.SUCCESS]),
+    ("root: {Parallel: {policy: success_on_one, children: [AlwaysRunning, AlwaysSuccess]}}", 1, [Status.SUCCESS]),
+    ("root: {Parallel: {children: [AlwaysRunning, AlwaysSuccess]}}", 2, [Status.RUNNING, Status.RUNNING]),
+    ("root: {Parallel: {children: [AlwaysFailure, AlwaysRunning]}}", 1, [Status.FAILURE]),
+    ("root: {Sequence: {children: [AlwaysSuccess, AlwaysFailure]}}", 1, [Status.FAILURE]),
+    ("root: {Selector: {children: [AlwaysFailure, AlwaysRunning]}}", 1, [Status.RUNNING]),
+    ("root: {FailureIsSuccess: {child: AlwaysFailure}}", 1, [Status.SUCCESS]),
+    ("root: {SuccessIsFailure: {child: AlwaysSuccess}}", 1, [Status.FAILURE]),
+    ("root: {RunningIsFailure: {child: AlwaysRunning}}", 1, [Status.FAILURE]),
+    ("root: {Sequence: {children: [{Wait: {duration: 0.25}}, Stop]}}", 4,
+     [Status.RUNNING, Status.RUNNING, Status.RUNNING, Status.SUCCESS]),
+])
+def test_composites_and_decorators_from_yaml(tmp_path, tree, ticks, expected):
+    root, robot, server, ctx, clock = make(tmp_path, tree)
+    got = []
+    for _ in range(ticks):
+        root.tick_once()
+        got.append(root.status)
+        clock.advance(0.1)
+    assert got == expected
+
+
+def test_subtree_uses_build_their_own_copies(tmp_path):
+    tree = """
+    root: {Sequence: {children: [{Subtree: {tree: P}}, {Subtree: {tree: P}}]}}
+    subtrees:
+      P: {Wait: {name: Pause, duration: 0.0}}
+    """
+    root, robot, server, ctx, clock = make(tmp_path, tree)
+    a, b = root.children
+    assert a is not b and a.name == b.name == "Pause"
+    root.tick_once()
+    assert root.status == Status.SUCCESS
