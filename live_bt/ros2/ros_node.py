@@ -1,0 +1,111 @@
+"""One rclpy node in its own context, spun by an executor in a background thread.
+
+The single place where live_bt starts and stops rclpy: robot plugins, the search server, the
+sim-ros bridge and the tests all build their nodes through ``RosNode``. Each node has a private
+``rclpy.Context`` so several can live in one process (tests) and closing one does not affect another.
+"""
+
+from __future__ import annotations
+
+import threading
+from typing import Any
+
+from . import INSTALL_HINT, RosUnavailableError
+
+
+def require_rclpy():
+    """Import and return rclpy, or raise RosUnavailableError (an ImportError) saying exactly what to install."""
+    try:
+        import rclpy
+        import rclpy.executors  # noqa: F401 - fails early on a half-installed rclpy
+    except ImportError as exc:
+        raise RosUnavailableError(f"{INSTALL_HINT} ({exc})") from exc
+    return rclpy
+
+
+def reliable_latched(depth: int = 1):
+    """QoS for state that late joiners must get: reliable, transient local (like a latched topic)."""
+    from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+
+    return QoSProfile(depth=depth, history=HistoryPolicy.KEEP_LAST, reliability=ReliabilityPolicy.RELIABLE,
+                      durability=DurabilityPolicy.TRANSIENT_LOCAL)
+
+
+def sensor_qos(depth: int = 5):
+    """QoS for streams where only the newest message matters (scans, poses): best effort, keep last."""
+    from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
+
+    return QoSProfile(depth=depth, history=HistoryPolicy.KEEP_LAST, reliability=ReliabilityPolicy.BEST_EFFORT)
+
+
+class RosNode:
+    """``node`` (rclpy Node) in a private context; ``start()`` spins it in a daemon thread, ``close()`` stops it.
+
+    Callbacks run in the spin thread; ``lock`` is there for the state they share with the caller.
+    """
+
+    def __init__(self, name: str, namespace: str | None = None, domain_id: int | None = None,
+                 parameter_overrides: list | None = None):
+        rclpy = require_rclpy()
+        from rclpy.executors import SingleThreadedExecutor
+
+        self.context = rclpy.Context()
+        kwargs: dict[str, Any] = {} if domain_id is None else {"domain_id": int(domain_id)}
+        rclpy.init(context=self.context, **kwargs)
+        try:
+            self.node = rclpy.create_node(name, namespace=namespace or None, context=self.context,
+                                          parameter_overrides=parameter_overrides or [])
+            self.executor = SingleThreadedExecutor(context=self.context)
+            self.executor.add_node(self.node)
+        except Exception:
+            self.context.try_shutdown()
+            raise
+        self.lock = threading.RLock()
+        self._stop = threading.Event()
+        self._thread: threading.Thread | None = None
+        self.errors = 0  # exceptions raised by callbacks (logged, never fatal)
+
+    def start(self) -> RosNode:
+        if self._thread is None:
+            self._thread = threading.Thread(target=self._spin, name=f"ros:{self.node.get_name()}", daemon=True)
+            self._thread.start()
+        return self
+
+    def _spin(self) -> None:
+        from rclpy.executors import ExternalShutdownException
+
+        while not self._stop.is_set() and self.context.ok():
+            try:
+                self.executor.spin_once(timeout_sec=0.05)
+            except (ExternalShutdownException, KeyboardInterrupt):
+                break
+            except Exception as exc:  # noqa: BLE001 - one bad callback must not stop the node
+                if self._stop.is_set() or not self.context.ok():
+                    break
+                self.errors += 1
+                self.node.get_logger().error(f"callback failed: {type(exc).__name__}: {exc}")
+
+    def spin_some(self, max_callbacks: int = 100) -> None:
+        """Run queued callbacks in the caller's thread (for nodes not started in a thread)."""
+        for _ in range(max_callbacks):
+            self.executor.spin_once(timeout_sec=0.0)
+
+    def log(self, text: str, level: str = "info") -> None:
+        getattr(self.node.get_logger(), level)(text)
+
+    def close(self) -> None:
+        self._stop.set()
+        if self._thread is not None:
+            self._thread.join(timeout=2.0)
+            self._thread = None
+        try:
+            self.executor.shutdown(timeout_sec=0.5)
+            self.node.destroy_node()
+        finally:
+            self.context.try_shutdown()
+
+    def __enter__(self) -> RosNode:
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()

@@ -1,0 +1,271 @@
+"""The HSR robot plugin (entry point ``hsr``): the robot's own navigation stack and sensors over ROS 2.
+
+    create(name, model, params, context) -> HsrRobot
+
+Goals go to the navigator (nav_bridge.py: Nav2's action, or the goal_pose / status / cancel topic
+interface); the pose comes from localization (``amcl_pose``), scans from the laser, detections from a
+detector topic. Outcomes: navigator succeeded -> SUCCEEDED; aborted -> FAILED(unreachable); cancelled by
+someone else -> FAILED(cancelled); bumper or e-stop true -> FAILED(bumped) and the robot is out; a fall
+topic true -> FAILED(fell); no pose for ``comms_lost_timeout`` s -> FAILED(comms_lost) and the robot is
+out. rclpy is imported when a plugin is created, never when this module is imported.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+from live_bt.detection import Detection
+from live_bt.geometry import Pose2D
+from live_bt.robot import (
+    FailureReason,
+    NavigationHandle,
+    NavStatus,
+    PluginContext,
+    PoseEstimate,
+    RobotModel,
+    RobotPlugin,
+)
+from live_bt.scan import LaserScan
+
+from .config import HsrParams
+from .nav_bridge import ABORTED, CANCELED, SUCCEEDED, GoalRecord, make_navigator
+
+
+class HsrNavigationHandle(NavigationHandle):
+    """One goal sent to the navigator; ``status`` is worked out from the navigator's reports on each read."""
+
+    def __init__(self, robot: HsrRobot, goal: Pose2D, record: GoalRecord, started: float):
+        self.goal = goal
+        self._robot = robot
+        self.record = record
+        self.started = started
+        self._status = NavStatus.RUNNING
+        self._reason: FailureReason | None = None
+
+    @property
+    def status(self) -> NavStatus:
+        if self._status is NavStatus.RUNNING:
+            self._robot._judge(self)
+        return self._status
+
+    @property
+    def reason(self) -> FailureReason | None:
+        self.status  # noqa: B018 - brings the outcome up to date
+        return self._reason
+
+    def cancel(self) -> None:
+        if self._status is NavStatus.RUNNING:
+            self._robot._nav.cancel(self.record)
+            self._status = NavStatus.CANCELLED
+            self._reason = FailureReason.CANCELLED
+
+    def cancel_replaced(self) -> None:
+        """A new goal replaces this one: the navigator preempts it itself, so no cancel request is sent."""
+        if self._status is NavStatus.RUNNING:
+            self._finish(NavStatus.CANCELLED, FailureReason.CANCELLED)
+
+    def _finish(self, status: NavStatus, reason: FailureReason | None = None) -> None:
+        self._status, self._reason = status, reason
+
+
+class HsrRobot(RobotPlugin):
+    """See the module docstring. ``counters()`` gives received / malformed message counts."""
+
+    def __init__(self, name: str, model: RobotModel, params: HsrParams, context: PluginContext):
+        from live_bt.ros2.ros_node import RosNode
+
+        self.name, self.model, self.clock, self.params = name, model, context.clock, params
+        self.ros = RosNode(params.node_name or f"live_bt_{name}", namespace=params.resolved_namespace(name),
+                           domain_id=params.domain_id)
+        try:
+            self._setup()
+        except Exception:
+            self.ros.close()
+            raise
+        self.ros.start()
+
+    def _setup(self) -> None:
+        from geometry_msgs.msg import PoseStamped, PoseWithCovarianceStamped
+        from sensor_msgs.msg import LaserScan as ScanMsg
+        from std_msgs.msg import Bool
+        from visualization_msgs.msg import MarkerArray
+
+        from live_bt.ros2.ros_node import sensor_qos
+
+        p, node = self.params, self.ros.node
+        self._pose: PoseEstimate | None = None
+        self._scan: LaserScan | None = None
+        self._detections: list[Detection] = []
+        self._handle: HsrNavigationHandle | None = None
+        self._failure: FailureReason | None = None
+        self._first_goal_t: float | None = None
+        self.counts = {"pose": 0, "scan": 0, "detections": 0, "malformed": 0}
+        self._nav = make_navigator(self.ros, p)
+        pose_type = PoseStamped if p.pose_type == "PoseStamped" else PoseWithCovarianceStamped
+        # localization publishers differ (amcl: reliable, transient local); a reliable volatile reader matches all
+        node.create_subscription(pose_type, p.pose_topic, self._on_pose, p.qos_depth)
+        if p.scan_topic:
+            node.create_subscription(ScanMsg, p.scan_topic, self._on_scan, sensor_qos())
+        if p.detections_topic:
+            node.create_subscription(MarkerArray, p.detections_topic, self._on_detections, p.qos_depth)
+        for topic, reason in ((p.bumper_topic, FailureReason.BUMPED), (p.estop_topic, FailureReason.BUMPED),
+                              (p.fall_topic, FailureReason.FELL)):
+            if topic:
+                node.create_subscription(Bool, topic, lambda m, r=reason: self._on_flag(m, r), p.qos_depth)
+        node.create_timer(0.1, self._nav.tick)
+
+    # -- callbacks (spin thread) ------------------------------------------------------------------
+    def _bad(self, what: str, exc: Exception) -> None:
+        self.counts["malformed"] += 1
+        if self.counts["malformed"] <= 5 or self.counts["malformed"] % 100 == 0:
+            self.ros.log(f"dropped a malformed {what} message ({exc}); {self.counts['malformed']} so far", "warn")
+
+    def _on_pose(self, msg) -> None:
+        from live_bt.ros2.convert import BadMessage, check_frame, pose_from_msg
+
+        try:
+            check_frame(msg.header, self.params.map_frame)
+            pose = pose_from_msg(msg.pose.pose if hasattr(msg.pose, "pose") else msg.pose)
+        except BadMessage as exc:
+            self._bad("pose", exc)
+            return
+        with self.ros.lock:
+            self.counts["pose"] += 1
+            self._pose = PoseEstimate(pose, self.clock.now(), self.params.map_frame)
+
+    def _on_scan(self, msg) -> None:
+        from live_bt.ros2.convert import BadMessage, laserscan_from_msg
+
+        try:
+            scan = laserscan_from_msg(msg, self.clock.now())
+        except BadMessage as exc:
+            self._bad("scan", exc)
+            return
+        with self.ros.lock:
+            self.counts["scan"] += 1
+            self._scan = scan
+
+    def _on_detections(self, msg) -> None:
+        from dataclasses import replace
+
+        from live_bt.ros2.convert import BadMessage, detections_from_markers
+
+        try:
+            dets = detections_from_markers(msg, stamp=self.clock.now(), robot=self.name,
+                                           frame_id=self.params.map_frame)
+        except BadMessage as exc:
+            self._bad("detections", exc)
+            return
+        with self.ros.lock:
+            pose = self._pose.pose if self._pose is not None else None
+            self.counts["detections"] += len(dets)
+            self._detections.extend(replace(d, robot_pose=pose) for d in dets)
+            del self._detections[:-1000]
+
+    def _on_flag(self, msg, reason: FailureReason) -> None:
+        if not msg.data:
+            return
+        with self.ros.lock:
+            first = self._failure is None
+            self._failure = self._failure or reason
+            handle = self._handle
+        if first:
+            self.ros.log(f"{self.name}: {reason} reported by the robot; it is out of the mission", "error")
+            if handle is not None:
+                self._nav.cancel(handle.record)
+
+    # -- outcome of the current goal ----------------------------------------------------------------
+    def _judge(self, handle: HsrNavigationHandle) -> None:
+        now = self.clock.now()
+        self._check_comms(now)
+        with self.ros.lock:
+            failure, status = self._failure, handle.record.status
+        if failure is not None:
+            handle._finish(NavStatus.FAILED, failure)
+        elif status == SUCCEEDED:
+            handle._finish(NavStatus.SUCCEEDED)
+        elif status == ABORTED:
+            handle._finish(NavStatus.FAILED, FailureReason.UNREACHABLE)
+        elif status == CANCELED:
+            handle._finish(NavStatus.FAILED, FailureReason.CANCELLED)   # cancelled by someone else
+        elif status is None and now - handle.started > self.params.goal_ack_timeout:
+            self.ros.log(f"{self.name}: the navigator did not take the goal within "
+                         f"{self.params.goal_ack_timeout} s", "error")
+            self._nav.cancel(handle.record)
+            handle._finish(NavStatus.FAILED, FailureReason.COMMS_LOST)
+        elif self.params.goal_timeout is not None and now - handle.started > self.params.goal_timeout:
+            self._nav.cancel(handle.record)
+            handle._finish(NavStatus.FAILED, FailureReason.TIMEOUT)
+
+    def _check_comms(self, now: float) -> None:
+        with self.ros.lock:
+            if self._failure is not None:
+                return
+            ref = self._pose.stamp if self._pose is not None else self._first_goal_t
+            if ref is None or now - ref <= self.params.comms_lost_timeout:
+                return
+            self._failure = FailureReason.COMMS_LOST
+            handle = self._handle
+        self.ros.log(f"{self.name}: no pose for {now - ref:.1f} s (comms lost)", "error")
+        if handle is not None:
+            self._nav.cancel(handle.record)
+
+    # -- RobotPlugin ---------------------------------------------------------------------------------
+    def pose(self) -> PoseEstimate | None:
+        with self.ros.lock:
+            return self._pose
+
+    def scan(self) -> LaserScan | None:
+        with self.ros.lock:
+            return self._scan
+
+    def detections(self) -> list[Detection]:
+        with self.ros.lock:
+            out, self._detections = self._detections, []
+        return out
+
+    def navigate(self, goal: Pose2D) -> HsrNavigationHandle:
+        now = self.clock.now()
+        if self._handle is not None:
+            self._handle.cancel_replaced()
+        with self.ros.lock:
+            if self._first_goal_t is None:
+                self._first_goal_t = now
+        record = self._nav.send(goal, now)
+        self._handle = HsrNavigationHandle(self, goal, record, now)
+        return self._handle
+
+    def stop(self) -> None:
+        if self._handle is not None:
+            self._handle.cancel()
+
+    def healthy(self) -> bool:
+        self._check_comms(self.clock.now())
+        with self.ros.lock:
+            return self._failure is None
+
+    def failure(self) -> FailureReason | None:
+        with self.ros.lock:
+            return self._failure
+
+    def counters(self) -> dict[str, int]:
+        with self.ros.lock:
+            return dict(self.counts)
+
+    def close(self) -> None:
+        self.ros.close()
+
+
+def create(name: str, model: RobotModel | None, params: dict[str, Any] | None, context: PluginContext) -> HsrRobot:
+    """Build the HSR plugin ``name``; without rclpy the error says what to install (pip install 'live-bt[ros]')."""
+    from live_bt.ros2 import INSTALL_HINT, RosUnavailableError
+    from live_bt.ros2.ros_node import require_rclpy
+
+    p = HsrParams.from_dict(params)
+    require_rclpy()
+    try:
+        return HsrRobot(name, model or RobotModel(kind="hsr"), p, context)
+    except RosUnavailableError:
+        raise
+    except ImportError as exc:   # a message package is missing
+        raise RosUnavailableError(f"the HSR plugin: {INSTALL_HINT} ({exc})") from exc
