@@ -108,9 +108,10 @@ class SearchMap:
 
     # ------------------------------------------------------------------ updates
     def update(self, fov: FoV, segments_for_los: Any = None, hits: np.ndarray | None = None) -> int:
-        """Observe ``fov``: visible non-static cells are seen free (hit cells, (K, 2) world points of
-        returns, are seen occupied instead). Blockers are ``segments_for_los`` or the map's default
-        ``los_segments``. Returns how many cells were seen."""
+        """Observe ``fov``: visible non-static cells are seen free. Blockers are ``segments_for_los`` or
+        the map's default ``los_segments``, plus ``hits``: (K, 2) world points of sensor returns (e.g. a
+        scan's points), whose cells are seen occupied and which hide what lies behind them (an unmapped
+        box shadows the floor behind it). Returns how many cells were seen."""
         if fov.kind not in ("lidar", "camera"):
             raise InputError(f"FoV kind must be 'lidar' or 'camera', got {fov.kind!r}", key="kind")
         segs = self.los_segments if segments_for_los is None else _as_segments(segments_for_los)
@@ -121,6 +122,9 @@ class SearchMap:
         ox, oy = float(fov.origin[0]), float(fov.origin[1])
         xmin, ymin, xmax, ymax = fov.bounds()
         vis = _visibility(segs, ox, oy, xmin, ymin, xmax, ymax, fov.max_range)
+        if hits is not None and len(hits):
+            _block_at_hits(np.ascontiguousarray(np.asarray(hits, dtype=np.float64).reshape(-1, 2)), ox, oy,
+                           0.5 * self.resolution, vis)
         model = self.params.lidar if fov.kind == "lidar" else self.params.camera
         hit_cells = self._mark_hits(hits)
         tol = (self.resolution * math.sqrt(0.5) if self.params.los_tolerance is None
@@ -276,6 +280,26 @@ def _fill_visibility(segs, ox, oy, vis, dirs):
                     t = tt
             if t < vis[b]:
                 vis[b] = t
+
+
+@njit(cache=True)
+def _block_at_hits(hits, ox, oy, half_cell, vis):
+    """Each return hides the bins its cell spans (half a cell either side) beyond its range."""
+    nb = vis.shape[0]
+    scale = nb / 4.0
+    for i in range(hits.shape[0]):
+        dx, dy = hits[i, 0] - ox, hits[i, 1] - oy
+        d = math.sqrt(dx * dx + dy * dy)
+        if d <= half_cell:
+            continue
+        centre = _diamond(dx, dy) * scale
+        # d(diamond angle) / d(angle) = 1 / (|cos| + |sin|)^2 (between 1/2 and 1)
+        rate = 1.0 / ((abs(dx) + abs(dy)) / d) ** 2
+        span = int(math.ceil((half_cell / d) * rate * scale))
+        for k in range(-span, span + 1):
+            b = (int(centre) + k) % nb
+            if d < vis[b]:
+                vis[b] = d
 
 
 @njit(cache=True)

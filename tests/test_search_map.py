@@ -237,3 +237,17 @@ def test_an_update_only_touches_visible_cells_inside_the_fov(x, y, yaw, camera, 
     assert np.all(sm.prob[changed] == 0.0) and not (changed & sm.static).any()
     assert n == int(layer.sum())
     assert sm.entropy() == pytest.approx(sm.entropy_exact(), rel=1e-12, abs=1e-9)
+
+
+def test_returns_hide_what_lies_behind_them():
+    # the lidar returns off an unmapped box at x = 3 (y 3.5..4.5) shadow the floor behind it
+    sm = room_map()
+    box_face = np.column_stack([np.full(41, 3.0), np.linspace(3.5, 4.5, 41)])
+    fov = lidar_rectangle(Pose2D(2.0, 4.0, 0.0), 1.5, 2.8)
+    sm.update(fov, hits=box_face)
+    assert sm.lidar_seen_at(np.array([[2.5, 4.0], [2.98, 4.0]])).all()
+    assert not sm.lidar_seen_at(np.array([[3.5, 4.0], [4.5, 4.2], [4.5, 3.8]])).any()
+    r, c, _ = sm.world_to_cell(np.array([[3.0, 4.0], [4.5, 4.0]]))
+    assert sm.prob[r[0], c[0]] == 1.0 and sm.prob[r[1], c[1]] == 0.5
+    assert sm.lidar_seen_at(np.array([[4.5, 5.4], [4.5, 2.6]])).all()     # past the shadow (26.6 deg)
+    assert sm.entropy() == pytest.approx(sm.entropy_exact())
