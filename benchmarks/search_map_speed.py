@@ -2,6 +2,7 @@
 
 On the shipped 20 m x 30 m apartment at 0.05 m (about 240,000 cells), FoVs at random free poses,
 line of sight clipped by the apartment's static segments. Goal: 1 ms per update and per entropy.
+Also timed: the lidar update with the scan's 1081 returns as hits (occupied + occluding).
 The last line is the median thread CPU time (a busy shared machine does not inflate it).
 Usage: python benchmarks/search_map_speed.py [--n 400] [--seed 0]
 """
@@ -17,6 +18,7 @@ import numpy as np
 
 from live_bt.fov import camera_triangle, lidar_rectangle
 from live_bt.geometry import Pose2D
+from live_bt.raycast import RayCaster
 from live_bt.robot import CameraModel, LidarModel
 from live_bt.search_map import SearchMap
 from live_bt.world import load_world, shipped_world
@@ -44,15 +46,24 @@ def main() -> None:
     sm.entropy_exact()
     print(f"map {world.name}: {grid.data.shape[1]} x {grid.data.shape[0]} cells = {grid.data.size} at "
           f"{grid.resolution} m, {len(world.map.segments)} LOS segments")
+    caster = RayCaster(world.map.segments)
+    beams = np.linspace(-lidar.fov / 2, lidar.fov / 2, lidar.beams)
+
+    def scan_points(pose: Pose2D) -> np.ndarray:
+        r, idx = caster.cast(pose.x, pose.y, pose.yaw + beams, lidar.range_min, lidar.range_max)
+        a = pose.yaw + beams[idx >= 0]
+        return np.column_stack([pose.x + r[idx >= 0] * np.cos(a), pose.y + r[idx >= 0] * np.sin(a)])
+
     results = {}
-    for kind in ("lidar", "camera"):
+    for kind in ("lidar", "camera", "lidar+hits"):
         times, cpu, cells = [], [], []
         for _ in range(args.n):
             pose = random_pose()
-            fov = (lidar_rectangle(pose, lidar.costmap_half_width, lidar.costmap_forward) if kind == "lidar"
-                   else camera_triangle(pose, camera.hfov, camera.max_range))
+            fov = (camera_triangle(pose, camera.hfov, camera.max_range) if kind == "camera"
+                   else lidar_rectangle(pose, lidar.costmap_half_width, lidar.costmap_forward))
+            hits = scan_points(pose) if kind == "lidar+hits" else None
             c0, t0 = time.thread_time(), time.perf_counter()
-            cells.append(sm.update(fov))
+            cells.append(sm.update(fov, hits=hits))
             times.append(time.perf_counter() - t0)
             cpu.append(time.thread_time() - c0)
         results[kind] = statistics.median(cpu) * 1e3
@@ -73,7 +84,8 @@ def main() -> None:
           f"median {statistics.median(full) * 1e3:.3f} ms; |difference| "
           f"{abs(sm.entropy() - sm.entropy_exact()):.2e} nats")
     # CPU time of this thread: what one core spends, whatever else the shared machine is running
-    print(f"search_map_fov_update (CPU time, median, slower FoV kind): {max(results.values()):.3f} ms")
+    print(f"search_map_fov_update (CPU time, median, slower of lidar / camera): "
+          f"{max(results['lidar'], results['camera']):.3f} ms")
 
 
 if __name__ == "__main__":
