@@ -154,3 +154,12 @@ def test_baseline_splits_viewpoints_evenly():
     assert max(counts) - min(counts) <= 1 and sum(counts) >= 4
     _check_paths(plan, two_rooms(), team())
     assert 0.5 < plan.coverage <= 1.0
+
+
+def test_three_robots_share_the_work():
+    robots = team() + [RobotSpec("spot", Pose2D(11.0, 1.0), 0.4, 0.25,
+                                 LidarModel(costmap_half_width=2.0, costmap_forward=2.0))]
+    plan = plan_coverage(two_rooms(), robots, "lidar_cpp")
+    assert plan.coverage >= 0.99
+    assert all(len(p.waypoints) >= 1 for p in plan.plans.values())
+    _check_paths(plan, two_rooms(), robots)

@@ -24,12 +24,15 @@ SPAN_WEIGHT = 100    # makespan weight relative to the summed travel time
 
 @dataclass
 class RoutingOptions:
-    """``time_limit`` (s) caps the search; ``guided`` runs guided local search for the whole limit (better
-    plans, not reproducible bit for bit); without it the search stops at the first local optimum."""
+    """``time_limit`` (s, wall clock) caps every OR-Tools search; ``guided`` runs guided local search for the
+    whole limit (better plans, not reproducible bit for bit); without it each search stops at its first
+    local optimum (or after ``solution_limit`` solutions on the span model), which is reproducible as long
+    as the time cap is not reached (typical apartment plans need well under a second)."""
 
     time_limit: float = 2.0
     guided: bool = False
-    method: str = "auto"  # "auto", "split" or "vrp"
+    method: str = "auto"       # "auto", "split" or "vrp"
+    solution_limit: int = 100  # vrp: stop after this many improving solutions (deterministic, unlike time)
 
 
 def solve_min_makespan(start_costs: np.ndarray, costs: np.ndarray, speeds: np.ndarray,
@@ -101,6 +104,8 @@ def _vrp_routes(start_costs, costs, speeds, options: RoutingOptions, objective: 
     else:
         params.local_search_metaheuristic = routing_enums_pb2.LocalSearchMetaheuristic.GREEDY_DESCENT
     params.time_limit.FromMilliseconds(max(1, int(options.time_limit * 1000)))
+    if not options.guided:
+        params.solution_limit = max(1, int(options.solution_limit))
     solution = routing.SolveWithParameters(params)
     if solution is None:
         raise RuntimeError("the routing solver found no solution")
