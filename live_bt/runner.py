@@ -198,7 +198,8 @@ class MissionRun:
         if now + 1e-9 >= self.next_perception:
             self.next_perception += self.perception_period
             for rt in self.runtimes:
-                rt.localize(now)
+                if not rt.ctx.failed:           # a robot out of the mission no longer feeds the server
+                    rt.localize(now)
             for name in self.server.check_heartbeats(now):
                 self._event(now, f"{name}: no heartbeat for {self.server.config.heartbeat_timeout:.0f} s (comms lost)")
             self.log.entropy(now, self.server.entropy())
