@@ -83,22 +83,26 @@ def nearest_region(regions, robot_xy, navgrid, camera, segments, params: Viewpoi
             continue
         found = _best_viewpoint(region, navgrid, camera, segments, params, field)
         _flag(region, found is None)
-        if found is not None and (best is None or found[1] < best.path_distance):
+        if found is None or found is _UNREACHABLE:
+            continue
+        if best is None or found[1] < best.path_distance:
             best = RegionChoice(region, found[0], found[1])
     return best
 
 
 def priority_waypoint(region, navgrid, camera, segments, robot_xy=None, params: ViewpointParams | None = None,
                       **overrides) -> Pose2D | None:
-    """A pose to view ``region`` from (see module doc), or None after flagging ``region.no_viewpoint``.
+    """A pose to view ``region`` from (see module doc), or None; ``region.no_viewpoint`` is set when no
+    collision-free pose in range has line of sight to it.
 
-    With ``robot_xy`` the pose must be reachable from the robot and the nearest by path is preferred;
-    without it, any collision-free pose in line of sight, the one nearest the preferred standoff."""
+    With ``robot_xy`` the pose must also be reachable from the robot (None if none is, without flagging
+    the region: another robot may reach one) and the nearest by path is preferred; without it, any
+    collision-free pose in line of sight, the one nearest the preferred standoff."""
     params = _params(params, overrides)
     field = None if robot_xy is None else _distance_field(navgrid, np.asarray(robot_xy, dtype=float).reshape(2))
     found = _best_viewpoint(region, navgrid, camera, segments, params, field)
     _flag(region, found is None)
-    return None if found is None else found[0]
+    return None if found is None or found is _UNREACHABLE else found[0]
 
 
 def _params(params: ViewpointParams | None, overrides: dict) -> ViewpointParams:
@@ -115,8 +119,12 @@ def _flag(region, no_viewpoint: bool) -> None:
         pass
 
 
+_UNREACHABLE = "unreachable"
+
+
 def _best_viewpoint(region, navgrid, camera, segments, params: ViewpointParams, field: np.ndarray | None):
-    """(pose, path distance) of the best candidate viewpoint, or None."""
+    """(pose, path distance) of the best candidate viewpoint; None when no pose views the region at all,
+    _UNREACHABLE when some do but the robot cannot reach any of them."""
     target = np.array([float(region.x), float(region.y)])
     reach = float(camera.max_range) * params.range_fraction
     lo = min(params.min_standoff, reach)
@@ -126,18 +134,17 @@ def _best_viewpoint(region, navgrid, camera, segments, params: ViewpointParams, 
     rr, tt = rr.ravel(), tt.ravel()
     cand = target + np.column_stack([rr * np.cos(tt), rr * np.sin(tt)])
     ok = _is_free(navgrid, cand)
+    if ok.any():
+        idx = np.flatnonzero(ok)
+        ok[idx[~_line_of_sight(cand[idx], target, segments, params.los_margin)]] = False
+    if not ok.any():
+        return None  # no pose views it, whoever asks
+    path = np.zeros(len(cand))
     if field is not None:
         path = _field_at(navgrid, field, cand)
         ok &= np.isfinite(path)
-    else:
-        path = np.zeros(len(cand))
-    if ok.any():
-        idx = np.flatnonzero(ok)
-        idx = idx[_line_of_sight(cand[idx], target, segments, params.los_margin)]
-        ok[:] = False
-        ok[idx] = True
-    if not ok.any():
-        return None
+        if not ok.any():
+            return _UNREACHABLE
     cost = np.where(ok, path + params.standoff_weight * np.abs(rr - params.standoff), np.inf)
     i = int(np.argmin(cost))
     yaw = math.atan2(target[1] - cand[i, 1], target[0] - cand[i, 0])

@@ -333,3 +333,14 @@ def test_viewpoint_parameters_are_checked():
     wp = priority_waypoint(_region(6.0, 5.0), ng, CameraModel(max_range=4.0), TWO_ROOMS, standoff=3.0,
                            standoff_weight=100.0)
     assert math.hypot(wp.x - 6.0, wp.y - 5.0) == pytest.approx(3.0, abs=0.6)
+
+
+def test_an_unreachable_viewpoint_is_not_a_missing_one():
+    closed = np.vstack([TWO_ROOMS, np.array([[5.0, 0.0, 5.0, 1.2]])])   # the door is shut
+    ng = _navgrid(closed)
+    cam = CameraModel(max_range=3.0)
+    region = _region(7.0, 3.0)
+    assert priority_waypoint(region, ng, cam, closed, robot_xy=(2.0, 3.0)) is None
+    assert region.no_viewpoint is False                          # a robot in that room could see it
+    assert nearest_region([region], (2.0, 3.0), ng, cam, closed) is None
+    assert priority_waypoint(region, ng, cam, closed, robot_xy=(8.0, 3.0)) is not None
