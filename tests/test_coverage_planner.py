@@ -163,3 +163,12 @@ def test_three_robots_share_the_work():
     assert plan.coverage >= 0.99
     assert all(len(p.waypoints) >= 1 for p in plan.plans.values())
     _check_paths(plan, two_rooms(), robots)
+
+
+def test_replan_from_a_pose_drifted_into_a_wall_is_snapped():
+    grid = two_rooms()
+    with pytest.raises(InputError):
+        plan_coverage(grid, [RobotSpec("hsr", Pose2D(6.05, 1.0), 0.3)], "lidar_cpp")
+    plan = replan_coverage(grid, team(), {"hsr": Pose2D(6.05, 1.0)}, "lidar_cpp")
+    assert plan.coverage >= 0.99
+    assert any("moved to free space" in n for n in plan.notes)

@@ -45,19 +45,21 @@ class PlannerOptions:
 
 
 def plan_coverage(grid, team: list[RobotSpec], setting: str = "lidar_cpp", observed=None, seed: int = 0,
-                  *, time_limit: float | None = None, options: PlannerOptions | None = None) -> TeamPlan:
+                  *, time_limit: float | None = None, options: PlannerOptions | None = None,
+                  snap_start: float = 0.0) -> TeamPlan:
     """Plan the team's coverage of ``grid`` (an OccupancyGrid) for ``setting`` 'lidar_cpp' or 'visual_cpp'.
 
     ``observed`` (H, W) bool on ``grid`` marks cells already seen (left out); ``seed`` seeds the candidate
     lattice; ``time_limit`` (s) caps the routing search (default ``options.routing.time_limit``).
-    Raises InputError on an empty team, a zero speed, a start pose inside an obstacle, an unknown setting.
+    Raises InputError on an empty team, a zero speed, a start pose inside an obstacle (unless it is within
+    ``snap_start`` metres of free space), an unknown setting.
     """
     t0 = time.perf_counter()
     if setting not in SETTINGS:
         raise InputError(f"unknown coverage setting {setting!r}; valid: {list(SETTINGS)}", "setting")
     options = options or PlannerOptions()
     routing = options.routing if time_limit is None else RoutingOptions(time_limit, options.routing.guided)
-    prob = build_problem(grid, team, observed, options.resolution)
+    prob = build_problem(grid, team, observed, options.resolution, snap_start)
     rng = np.random.default_rng(seed)
     cells, headings, notes = _viewpoints(prob, setting, options, rng)
     plans, more = _route_and_assemble(prob, cells, headings, routing, options.rotation_cost)
@@ -66,18 +68,19 @@ def plan_coverage(grid, team: list[RobotSpec], setting: str = "lidar_cpp", obser
 
 
 def replan_coverage(grid, team: list[RobotSpec], poses: dict[str, Pose2D], setting: str = "lidar_cpp",
-                    observed=None, seed: int = 0, **kwargs) -> TeamPlan:
+                    observed=None, seed: int = 0, snap_start: float = 0.5, **kwargs) -> TeamPlan:
     """Fresh plan over what is not yet ``observed`` for the robots named in ``poses``, from those poses.
 
     Used when a robot fails (leave it out: its unfinished work goes to the survivors) and when the
-    search server asks for a new plan. Names not in ``team`` are an InputError.
+    search server asks for a new plan. Names not in ``team`` are an InputError. Estimated poses drift, so
+    one up to ``snap_start`` m inside an obstacle is moved to free space (with a note) instead of refused.
     """
     by_name = {r.name: r for r in team}
     unknown = sorted(set(poses) - set(by_name))
     if unknown:
         raise InputError(f"unknown robot(s) {unknown}; the team has {sorted(by_name)}", "poses")
     subset = [by_name[n].with_start(p) for n, p in poses.items()]
-    return plan_coverage(grid, subset, setting, observed, seed, **kwargs)
+    return plan_coverage(grid, subset, setting, observed, seed, snap_start=snap_start, **kwargs)
 
 
 def _viewpoints(prob: Problem, setting: str, opt: PlannerOptions, rng: np.random.Generator):

@@ -48,8 +48,12 @@ def _key(radius: float) -> float:
     return round(float(radius), 4)
 
 
-def build_problem(grid, team, observed=None, resolution: float | None = None) -> Problem:
-    """Validate the team against the map and work out reach and the cells left to cover."""
+def build_problem(grid, team, observed=None, resolution: float | None = None, snap_start: float = 0.0) -> Problem:
+    """Validate the team against the map and work out reach and the cells left to cover.
+
+    ``snap_start`` (m): how far a start pose inside an obstacle may be moved to free space (0: refuse it,
+    as for a user's input; replanning from estimated poses, which drift into walls, allows some).
+    """
     team = validate_team(team)
     pg = planning_grid(grid, resolution)
     fine = np.asarray(grid.data)
@@ -60,9 +64,10 @@ def build_problem(grid, team, observed=None, resolution: float | None = None) ->
             graphs[k] = GeodesicGraph(pg.inflated_free(r.footprint_radius), pg.resolution)
     start_node, reach = {}, {}
     body = np.zeros(pg.shape, dtype=bool)
+    notes = []
     for r in team:
         g = graphs[_key(r.footprint_radius)]
-        node = _start_node(grid, fine, pg, g, r)
+        node = _start_node(grid, fine, pg, g, r, snap_start, notes)
         start_node[r.name] = node
         labels = g.components()
         comp = labels == labels[node]
@@ -76,26 +81,29 @@ def build_problem(grid, team, observed=None, resolution: float | None = None) ->
         left &= ~pg.pool_mask(observed)
     target = left & body
     unreachable = left & ~body
-    notes = []
     if unreachable.any():
         notes.append(f"{unreachable.sum() * pg.resolution ** 2:.1f} m^2 of free space no robot can reach")
     return Problem(pg, team, graphs, start_node, reach, target, unreachable, notes)
 
 
-def _start_node(grid, fine: np.ndarray, pg: PlanningGrid, g: GeodesicGraph, robot: RobotSpec) -> int:
+def _start_node(grid, fine: np.ndarray, pg: PlanningGrid, g: GeodesicGraph, robot: RobotSpec,
+                snap: float = 0.0, notes: list[str] | None = None) -> int:
     where = f"team[{robot.name!r}]"
     x, y = robot.start.x, robot.start.y
     ox, oy = pg.origin
     fr, fc = int(math.floor((y - oy) / grid.resolution)), int(math.floor((x - ox) / grid.resolution))
     if not (0 <= fr < fine.shape[0] and 0 <= fc < fine.shape[1]):
         raise InputError(f"start pose ({x:.2f}, {y:.2f}) is outside the map", where, "start")
-    if fine[fr, fc] >= 50 or fine[fr, fc] < 0:
+    if (fine[fr, fc] >= 50 or fine[fr, fc] < 0) and snap <= 0:
         what = "inside an obstacle" if fine[fr, fc] >= 50 else "in unknown space"
         raise InputError(f"start pose ({x:.2f}, {y:.2f}) is {what}", where, "start")
     (r,), (c,) = pg.world_to_cell([(x, y)])
     if g.node_of[r, c] >= 0:
         return int(g.node_of[r, c])
-    reach_cells = int(math.ceil((robot.footprint_radius + 0.3) / pg.resolution)) + 1
+    if fine[fr, fc] >= 50 or fine[fr, fc] < 0:
+        if notes is not None:
+            notes.append(f"start of {robot.name} at ({x:.2f}, {y:.2f}) is in an obstacle: moved to free space")
+    reach_cells = int(math.ceil((robot.footprint_radius + 0.3 + snap) / pg.resolution)) + 1
     r0, r1 = max(0, r - reach_cells), min(pg.shape[0], r + reach_cells + 1)
     c0, c1 = max(0, c - reach_cells), min(pg.shape[1], c + reach_cells + 1)
     win = g.node_of[r0:r1, c0:c1]
