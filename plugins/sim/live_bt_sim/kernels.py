@@ -1,0 +1,153 @@
+"""Compiled geometry kernels of the simulator: beams against moving circles, a footprint against segments.
+
+Static geometry (walls, clutter, targets) is cast with live_bt.raycast; people and the other robots
+move every step, so they are discs intersected analytically here: a beam p + t d meets the circle
+|q - c| = r at t = b - sqrt(b^2 - (|c - p|^2 - r^2)) with b = d . (c - p).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba as nb
+import numpy as np
+
+
+@nb.njit(cache=True)
+def ray_circles(x, y, angles, circles, range_max, ranges, index):
+    """Lower ``ranges`` (in place) where a beam from (x, y) hits a circle (M, 3: cx, cy, r) nearer.
+
+    ``angles`` must be evenly spaced and increasing (a scan, or samples across a silhouette): only the
+    beams within a circle's angular half-width are tested. ``index`` gets -2 - m for a beam stopped by
+    circle m. Circles containing the origin are ignored.
+    """
+    n = angles.shape[0]
+    if n == 0:
+        return
+    a0 = angles[0]
+    inc = (angles[n - 1] - a0) / (n - 1) if n > 1 else 1.0
+    two_pi = 2.0 * math.pi
+    for j in range(circles.shape[0]):
+        cx, cy, r = circles[j, 0] - x, circles[j, 1] - y, circles[j, 2]
+        c2 = cx * cx + cy * cy - r * r
+        if c2 <= 0.0:
+            continue
+        dist = math.sqrt(cx * cx + cy * cy)
+        if dist - r > range_max:
+            continue
+        centre = math.atan2(cy, cx)
+        half = math.asin(min(1.0, r / dist))
+        # the beams whose angle is within [centre - half, centre + half] (mod 2 pi), by index; a partial
+        # scan may meet the circle at its start through the wrap (rel - 2 pi), hence two index windows
+        rel = (centre - half - a0) % two_pi
+        i0 = int(math.ceil(rel / inc)) if n > 1 else 0
+        span = int(math.floor(2.0 * half / inc)) + 2 if n > 1 else 1
+        full = n > 1 and (angles[n - 1] - a0 + 1.5 * inc) >= two_pi
+        m = int(round(two_pi / inc)) if n > 1 else n
+        for w in range(1 if full else 2):
+            base = i0 - w * m
+            for k in range(base - 1, base + span):
+                i = k % n if full else k
+                if i < 0 or i >= n:
+                    continue
+                b = math.cos(angles[i]) * cx + math.sin(angles[i]) * cy
+                disc = b * b - c2
+                if disc < 0.0 or b <= 0.0:
+                    continue
+                t = b - math.sqrt(disc)
+                if t < ranges[i]:
+                    ranges[i] = t
+                    index[i] = -2 - j
+
+
+@nb.njit(cache=True)
+def near_points(ranges, angle_min, angle_increment, range_min, reach):
+    """Body-frame points (px, py) of the readings in (range_min, reach) (NaN and inf never qualify)."""
+    n = 0
+    for i in range(ranges.shape[0]):
+        r = ranges[i]
+        if r > range_min and r < reach:
+            n += 1
+    px, py = np.empty(n), np.empty(n)
+    k = 0
+    for i in range(ranges.shape[0]):
+        r = ranges[i]
+        if r > range_min and r < reach:
+            a = angle_min + angle_increment * i
+            px[k], py[k] = r * math.cos(a), r * math.sin(a)
+            k += 1
+    return px, py
+
+
+@nb.njit(cache=True)
+def nearest_segment(x, y, segments):
+    """(distance, index) of the segment (N, 4) nearest to the point; (inf, -1) for no segments."""
+    best, bi = np.inf, -1
+    for k in range(segments.shape[0]):
+        ax, ay, bx, by = segments[k, 0], segments[k, 1], segments[k, 2], segments[k, 3]
+        ex, ey = bx - ax, by - ay
+        l2 = ex * ex + ey * ey
+        t = 0.0
+        if l2 > 0.0:
+            t = ((x - ax) * ex + (y - ay) * ey) / l2
+            t = min(1.0, max(0.0, t))
+        dx, dy = ax + t * ex - x, ay + t * ey - y
+        d = dx * dx + dy * dy
+        if d < best:
+            best, bi = d, k
+    return math.sqrt(best), bi
+
+
+@nb.njit(cache=True)
+def finish_scan(ranges, index, normals, uniforms, noise_std, dropout, range_min, range_max_reading, out):
+    """Readings of a scan (in place into float32 ``out``): noisy hits clipped to the range limits, inf
+    for no return, NaN for dropouts."""
+    for i in range(ranges.shape[0]):
+        if uniforms[i] < dropout:
+            out[i] = np.nan
+        elif index[i] == -1:
+            out[i] = np.inf
+        else:
+            r = ranges[i] + noise_std * normals[i]
+            out[i] = min(max(r, range_min), range_max_reading)
+
+
+@nb.njit(cache=True)
+def touching(x, y, radius, segments, discs):
+    """What a disc of ``radius`` at (x, y) touches: a segment row (>= 0), -2 - k for disc k, or -1."""
+    d, i = nearest_segment(x, y, segments)
+    if d <= radius:
+        return i
+    for k in range(discs.shape[0]):
+        dx, dy = discs[k, 0] - x, discs[k, 1] - y
+        if math.sqrt(dx * dx + dy * dy) <= radius + discs[k, 2]:
+            return -2 - k
+    return -1
+
+
+@nb.njit(cache=True)
+def corridor_gap(px, py, half_width, tx, ty, c, s, ux, uy):
+    """Smallest along-track distance of points (body frame of the scan) ahead within their corridor.
+
+    Points are first moved to the current body frame by the rigid transform (c, s, tx, ty):
+    q = R p + t; then along = q . u and cross = |q x u|; point i counts when cross < half_width[i].
+    Returns inf when every corridor is clear.
+    """
+    best = np.inf
+    for i in range(px.shape[0]):
+        qx = c * px[i] - s * py[i] + tx
+        qy = s * px[i] + c * py[i] + ty
+        along = qx * ux + qy * uy
+        if along <= 0.0 or along >= best:
+            continue
+        if abs(qx * uy - qy * ux) < half_width[i]:
+            best = along
+    return best
+
+
+def circle_ranges(x: float, y: float, angles: np.ndarray, circles: np.ndarray, range_max: float,
+                  ranges: np.ndarray, index: np.ndarray) -> None:
+    """Python entry of ``ray_circles`` that skips the call when there are no circles."""
+    if len(circles):
+        ray_circles(float(x), float(y), angles, np.ascontiguousarray(circles, dtype=np.float64), float(range_max),
+                    ranges, index)

@@ -1,0 +1,318 @@
+"""A simulated robot as the executive sees it: the RobotPlugin of the sim plugin and its navigation handle.
+
+Navigation plans on the inflated static map (NavGrid) from the pose ESTIMATE and follows the path with
+the base's local follower (the A1's real carrot planner, or the omnidirectional follower for the HSR),
+behind a local safety layer that brakes for sensed obstacles ahead and replans around them. The body
+moves in truth; contacts, falls and loss of comms are decided on the truth (see failures.py).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from live_bt_a1.carrot_planner import REACHED, STUCK, CarrotParams, CarrotPlanner
+
+from live_bt.detection import Detection
+from live_bt.geometry import Pose2D
+from live_bt.navgrid import NavGrid, polyline_length
+from live_bt.robot import FailureReason, NavigationHandle, NavStatus, PoseEstimate, RobotModel, RobotPlugin
+from live_bt.scan import LaserScan
+
+from .camera_sim import CameraSim
+from .config import SimRobotParams
+from .detector_model import DetectorModel
+from .failures import CommsFault, FallHazard
+from .holonomic_follower import HolonomicFollower
+from .lidar_sim import LidarSim
+from .local_safety import LocalSafety
+from .localization_drift import LocalizationDrift
+from .robot_body import Body, BodyLimits
+from .truth import Event
+
+
+class SimNavigationHandle(NavigationHandle):
+    """A goal of a sim robot; the world's steps move it to SUCCEEDED, FAILED (with a reason) or CANCELLED."""
+
+    def __init__(self, goal: Pose2D, robot: SimRobot, started: float):
+        self.goal = goal
+        self.started = started
+        self.finished_at: float | None = None
+        self.path: np.ndarray | None = None
+        self.deadline = math.inf
+        self.replans = 0
+        self._robot = robot
+        self._status = NavStatus.RUNNING
+        self._reason: FailureReason | None = None
+
+    @property
+    def status(self) -> NavStatus:
+        return self._status
+
+    @property
+    def reason(self) -> FailureReason | None:
+        return self._reason
+
+    def cancel(self) -> None:
+        if self._status is NavStatus.RUNNING:
+            self._finish(NavStatus.CANCELLED, FailureReason.CANCELLED, self._robot.sim.t)
+            self._robot._goal_ended(self)
+
+    def _finish(self, status: NavStatus, reason: FailureReason | None, t: float) -> None:
+        if self._status is NavStatus.RUNNING:
+            self._status, self._reason, self.finished_at = status, reason, t
+
+
+def _advance(next_t: float, period: float, t: float) -> float:
+    nxt = next_t + period
+    return nxt if nxt > t + 1e-9 else t + period
+
+
+class SimRobot(RobotPlugin):
+    """One robot in the SimWorld. Built by ``live_bt_sim.plugin.create``."""
+
+    def __init__(self, name: str, model: RobotModel, params: SimRobotParams, sim, start: Pose2D):
+        self.name, self.model, self.params, self.sim = name, model, params, sim
+        self.clock = sim.clock
+        self.kind = model.kind
+        self.radius = float(model.footprint_radius)
+        if self.radius <= 0 or model.max_linear_speed <= 0 or model.max_angular_speed <= 0:
+            raise ValueError(f"robot '{name}': footprint_radius and speed limits must be > 0")
+        limits = BodyLimits.for_model(model)
+        self.body = Body(start, limits)
+        self.drift = LocalizationDrift(params.drift, sim.rng(name, "drift"))
+        self.lidar = LidarSim(model.lidar, sim.caster, sim.rng(name, "lidar"), frame_id=f"{name}/laser")
+        self.camera = CameraSim(model.camera, DetectorModel(params.detector, model.camera.max_range), sim.caster,
+                                sim.targets, sim.rng(name, "camera"), params.detector.samples)
+        self.falls = FallHazard(params.fall_hazard_per_m, sim.rng(name, "fall"))
+        self.comms = CommsFault(params.freeze_at, params.comms_timeout)
+        nav = params.nav
+        self.inflation = self.radius + nav.inflation_margin
+        self.navgrid = sim.navgrid(nav.resolution, self.inflation, nav.soft_margin, nav.soft_weight)
+        self.safety = LocalSafety(params.safety, self.radius, self.navgrid)
+        if self.kind == "a1":
+            carrot = {"control_period": sim.dt, **params.carrot}
+            self.follower = CarrotPlanner(CarrotParams.from_model(model, **carrot))
+        else:
+            self.follower = HolonomicFollower(params.follower, limits)
+        self._failure: FailureReason | None = None
+        self._handle: SimNavigationHandle | None = None
+        self._detections: list[Detection] = []
+        self._scan: LaserScan | None = None
+        self._pose: PoseEstimate | None = None
+        self._blocked_since: float | None = None
+        self._last_replan = -math.inf
+        self._stuck_count = 0
+        self._in_contact = False
+        self._frozen_logged = False
+        self._next_scan = self._next_frame = sim.t
+        discs, labels = sim.discs(exclude=name)
+        robots = [k for k, lab in enumerate(labels) if lab.startswith("robot:")]
+        touching = sim.contacts.touching(start.x, start.y, self.radius, discs[robots], [labels[k] for k in robots])
+        if touching is not None:
+            raise ValueError(f"sim robot '{name}' starts at ({start.x:.2f}, {start.y:.2f}) touching {touching}")
+        sim.add_robot(self)  # (people standing there step aside)
+        self._sense(sim.t)
+
+    # ----- RobotPlugin -----
+    def pose(self) -> PoseEstimate | None:
+        return self._pose
+
+    def scan(self) -> LaserScan | None:
+        return self._scan
+
+    def detections(self) -> list[Detection]:
+        out, self._detections = self._detections, []
+        return out
+
+    def navigate(self, goal: Pose2D) -> SimNavigationHandle:
+        t = self.sim.t
+        if self._handle is not None and self._handle.status is NavStatus.RUNNING:
+            self._handle._finish(NavStatus.CANCELLED, FailureReason.CANCELLED, t)
+        h = SimNavigationHandle(goal, self, t)
+        self._handle = h
+        self._blocked_since, self._stuck_count = None, 0
+        if self._failure is not None:
+            h._finish(NavStatus.FAILED, self._failure, t)
+            return h
+        if self.comms.frozen(t):
+            return h  # the goal never arrives; the handle fails as comms_lost once the silence is long enough
+        est = self._pose.pose
+        path = self.navgrid.plan((est.x, est.y), (goal.x, goal.y))
+        if path is None:
+            h._finish(NavStatus.FAILED, FailureReason.UNREACHABLE, t)
+            self.follower.stop()
+            return h
+        h.path = path
+        timeout = self.params.nav.goal_timeout or 30.0 + 4.0 * polyline_length(path) / self.model.max_linear_speed
+        h.deadline = t + timeout
+        self.follower.set_path(path, goal)
+        return h
+
+    def stop(self) -> None:
+        if self._handle is not None:
+            self._handle.cancel()
+        self.follower.stop()
+
+    def healthy(self) -> bool:
+        return self._failure is None
+
+    def failure(self) -> FailureReason | None:
+        return self._failure
+
+    @property
+    def true_pose(self) -> Pose2D:
+        return self.body.pose
+
+    @property
+    def handle(self) -> SimNavigationHandle | None:
+        return self._handle
+
+    # ----- simulation -----
+    def _goal_ended(self, handle: SimNavigationHandle) -> None:
+        if handle is self._handle:
+            self.follower.stop()
+
+    def _fail(self, reason: FailureReason, t: float, detail: str = "") -> None:
+        """A terminal failure: the robot stops for good and its goal fails with ``reason``."""
+        if self._failure is not None:
+            return
+        self._failure = reason
+        self.body.halt()
+        self.follower.stop()
+        self.sim.truth.event(Event(t, self.name, reason.value, detail, self.body.x, self.body.y))
+        if self._handle is not None:
+            self._handle._finish(NavStatus.FAILED, reason, t)
+
+    def _step(self, t: float, dt: float) -> None:
+        """One physics step: control from the estimate, motion in truth, failures, drift, sensors."""
+        b = self.body
+        frozen = self.comms.frozen(t)
+        if frozen and not self._frozen_logged:
+            self._frozen_logged = True
+            self.sim.truth.event(Event(t, self.name, "frozen", "", b.x, b.y))
+        if self.comms.lost(t):
+            self._fail(FailureReason.COMMS_LOST, t)
+        ds = dth = 0.0
+        x0, y0 = b.x, b.y
+        if self._failure is None and not frozen:
+            vx, vy, wz = self._control(t)
+            ds, dth = b.step(vx, vy, wz, dt)
+            if ds > 0.0:
+                self._check_contact(t, x0, y0)
+                if b.x == x0 and b.y == y0:
+                    ds = 0.0
+            if self._failure is None and self.falls.falls(ds):
+                self._fail(FailureReason.FELL, t)
+        else:
+            b.halt()  # failed, or lost its link: the base stops
+        travel = math.atan2(b.y - y0, b.x - x0) if ds > 0.0 else b.yaw
+        self.drift.update(ds, dth, travel, dt)
+        est = self.drift.estimate(b.x, b.y, b.yaw)
+        self.sim.truth.pose(self.name, t, (b.x, b.y, b.yaw), (est.x, est.y, est.yaw), ds)
+        if not frozen:
+            self._sense(t, est)
+
+    def _check_contact(self, t: float, x0: float, y0: float) -> None:
+        b = self.body
+        discs, labels = self.sim.discs(exclude=self.name)
+        hit = self.sim.contacts.touching(b.x, b.y, self.radius, discs, labels)
+        if hit is None:
+            self._in_contact = False
+            return
+        if self.params.estop_on_contact:
+            self.sim.truth.event(Event(t, self.name, "contact", hit, b.x, b.y))
+            self._fail(FailureReason.BUMPED, t, hit)
+            return
+        # a legged base pushes against it and stays where it was
+        b.undo_translation(x0, y0)
+        if not self._in_contact:
+            self.sim.truth.event(Event(t, self.name, "contact", hit, b.x, b.y))
+        self._in_contact = True
+
+    def _control(self, t: float) -> tuple[float, float, float]:
+        h = self._handle
+        if h is None or h.status is not NavStatus.RUNNING:
+            return 0.0, 0.0, 0.0
+        if h.path is None:  # sent while frozen
+            return 0.0, 0.0, 0.0
+        if t > h.deadline:
+            h._finish(NavStatus.FAILED, FailureReason.TIMEOUT, t)
+            self.follower.stop()
+            return 0.0, 0.0, 0.0
+        est = self._pose.pose
+        cmd = self.follower.update(est, t)
+        if cmd.state == REACHED:
+            h._finish(NavStatus.SUCCEEDED, None, t)
+            self.follower.stop()
+            return 0.0, 0.0, 0.0
+        if cmd.state == STUCK:
+            self._stuck_count += 1
+            if self._stuck_count > 2 or not self._replan(t):
+                h._finish(NavStatus.FAILED, FailureReason.STUCK, t)
+                self.follower.stop()
+            return 0.0, 0.0, 0.0
+        f = self.safety.brake(est, cmd.vx, cmd.vy, math.hypot(h.goal.x - est.x, h.goal.y - est.y))
+        if f > 0.0:
+            self._blocked_since = None
+            return cmd.vx * f, cmd.vy * f, cmd.wz
+        sp = self.params.safety
+        if self._blocked_since is None:
+            self._blocked_since = t
+        if t - self._blocked_since >= sp.give_up_after:
+            h._finish(NavStatus.FAILED, FailureReason.STUCK, t)
+            self.follower.stop()
+        elif t - self._blocked_since >= sp.replan_after and t - self._last_replan >= sp.replan_after:
+            self._replan(t)
+        return 0.0, 0.0, cmd.wz
+
+    def _replan(self, t: float) -> bool:
+        """Plan again from the estimate with what the lidar sees now marked on the static map."""
+        h = self._handle
+        self._last_replan = t
+        est = self._pose.pose
+        nav = self.params.nav
+        base = self.sim.static_grid(nav.resolution)
+        data = np.array(base.data, copy=True)
+        pts = self.safety.obstacle_points(est)
+        ng_base = self.navgrid
+        rows, cols = ng_base.world_to_cell(pts)
+        ok = ng_base.in_bounds(rows, cols)
+        data[rows[ok], cols[ok]] = 100
+        ng = NavGrid(_GridView(data, base.resolution, base.origin), self.inflation, nav.soft_margin, nav.soft_weight)
+        path = ng.plan((est.x, est.y), (h.goal.x, h.goal.y))
+        if path is None:
+            return False
+        h.path = path
+        h.replans += 1
+        self.follower.set_path(path, h.goal)
+        return True
+
+    def _sense(self, t: float, est: Pose2D | None = None) -> None:
+        b = self.body
+        if est is None:
+            est = self.drift.estimate(b.x, b.y, b.yaw)
+        self._pose = PoseEstimate(est, t, "map")
+        lid, cam = self.model.lidar, self.model.camera
+        due_scan = t + 1e-9 >= self._next_scan
+        due_frame = t + 1e-9 >= self._next_frame
+        if not (due_scan or due_frame):
+            return
+        discs, _ = self.sim.discs(exclude=self.name)
+        if due_scan:
+            self._next_scan = _advance(self._next_scan, 1.0 / lid.rate, t)
+            self._scan = self.lidar.scan(b.x, b.y, b.yaw, discs, t)
+            self.safety.set_scan(self._scan, est)
+        if due_frame:
+            self._next_frame = _advance(self._next_frame, 1.0 / cam.rate, t)
+            dets, frames = self.camera.frame(self.name, (b.x, b.y, b.yaw), est, b.wz, discs, t)
+            self._detections.extend(dets)
+            for f in frames:
+                self.sim.truth.frame(f)
+
+
+class _GridView:
+    """The static grid's geometry with marked data: all NavGrid reads of an OccupancyGrid."""
+
+    def __init__(self, data, resolution, origin):
+        self.data, self.resolution, self.origin = data, resolution, origin
