@@ -137,6 +137,14 @@ def _cast_sorted(seg, x, y, angles, w, order, rmin, rmax, out_r, out_i):
         sa[j] = w[o]
         dxs[j] = math.cos(angles[o])
         dys[j] = math.sin(angles[o])
+    _cast_dirs(seg, x, y, sa, dxs, dys, order, rmin, rmax, out_r, out_i)
+
+
+@njit(cache=True)
+def _cast_dirs(seg, x, y, sa, dxs, dys, order, rmin, rmax, out_r, out_i):
+    """The kernel: beams with sorted wrapped angles ``sa`` and unit directions (dxs, dys) in that order;
+    results go to out_r / out_i at the beams' own positions ``order``."""
+    n = sa.shape[0]
     best_t = np.full(n, np.inf)
     best_i = np.full(n, -1, dtype=np.int64)
     rmax2 = rmax * rmax
@@ -214,13 +222,25 @@ def _cast_many(seg, poses, local_angles, rmin, rmax, out_r, out_i, failed):
     world = np.empty(n)
     w = np.empty(n)
     order = np.empty(n, dtype=np.int64)
+    cl = np.cos(local_angles)
+    sl = np.sin(local_angles)
+    sa = np.empty(n)
+    dxs = np.empty(n)
+    dys = np.empty(n)
     for p in range(poses.shape[0]):
         for j in range(n):
             world[j] = poses[p, 2] + local_angles[j]
-        if _wrapped_order(world, w, order):
-            _cast_sorted(seg, poses[p, 0], poses[p, 1], world, w, order, rmin, rmax, out_r[p], out_i[p])
-        else:
+        if not _wrapped_order(world, w, order):
             failed[p] = True
+            continue
+        c = math.cos(poses[p, 2])
+        s = math.sin(poses[p, 2])
+        for j in range(n):  # beam directions: the local ones turned by the yaw (no trig per beam)
+            o = order[j]
+            sa[j] = w[o]
+            dxs[j] = c * cl[o] - s * sl[o]
+            dys[j] = s * cl[o] + c * sl[o]
+        _cast_dirs(seg, poses[p, 0], poses[p, 1], sa, dxs, dys, order, rmin, rmax, out_r[p], out_i[p])
 
 
 def _check_ranges(range_min: float, range_max: float) -> tuple[float, float]:
@@ -274,7 +294,11 @@ class RayCaster:
 
     def cast_scans(self, poses, local_angles, range_min: float = 0.0,
                    range_max: float = np.inf, extra=None) -> tuple[np.ndarray, np.ndarray]:
-        """Scans from many poses (P, 3: x, y, yaw) at beam angles relative to each yaw: (P, B) ranges, indices."""
+        """Scans from many poses (P, 3: x, y, yaw) at beam angles relative to each yaw: (P, B) ranges, indices.
+
+        Ascending beams spanning less than a turn (any scan) take the batch kernel, whose beam directions are the
+        local ones turned by each yaw: equal to cos/sin of the world angles up to rounding (1e-16).
+        """
         rmin, rmax = _check_ranges(range_min, range_max)
         seg = self._with(extra)
         poses = np.ascontiguousarray(np.asarray(poses, dtype=np.float64).reshape(-1, 3))

@@ -131,18 +131,22 @@ def test_empty_map_and_bad_input():
         RayCaster(SQUARE).cast_scans([[1, 1, 0]], [0.0, np.inf])
 
 
-def test_cast_scans_equals_single_casts_and_unsorted_angles():
+@pytest.mark.parametrize("shuffle", [False, True])
+def test_cast_scans_match_brute_force(shuffle):
+    """Ascending beams take the batch kernel (directions turned by each yaw); shuffled ones go pose by pose."""
     rng = np.random.default_rng(3)
     segs = rng.uniform(-5, 5, (40, 4))
     caster = RayCaster(segs)
-    poses = np.column_stack([rng.uniform(-2, 2, (6, 2)), rng.uniform(-4, 4, 6)])
-    local = rng.permutation(np.linspace(-2.0, 2.0, 101))  # unsorted beams
+    poses = np.column_stack([rng.uniform(-2, 2, (30, 2)), rng.uniform(-7, 7, 30)])
+    local = np.linspace(-2.3, 2.3, 301)
+    if shuffle:
+        local = rng.permutation(local)
     R, I = caster.cast_scans(poses, local, 0.05, 8.0)
-    assert R.shape == I.shape == (6, 101)
-    for p in range(6):
+    assert R.shape == I.shape == (30, 301)
+    for p in range(len(poses)):
         rr, ri = cast_rays_reference(segs, poses[p, 0], poses[p, 1], poses[p, 2] + local, 0.05, 8.0)
         np.testing.assert_allclose(R[p], rr, atol=1e-9)
-        assert np.array_equal(I[p] >= 0, ri >= 0)
+        assert np.array_equal(I[p], ri)
 
 
 @pytest.mark.parametrize("name", ["AHG_Apartment", "GDC1"])
@@ -153,13 +157,15 @@ def test_real_maps_match_brute_force(shared_data, name):
         lo, hi = segs[:, :2].min(axis=0), segs[:, :2].max(axis=0)
         caster = RayCaster(segs)
         angles = np.linspace(-3 * np.pi / 4, 3 * np.pi / 4, 1081)
-        for _ in range(4):
-            x, y = rng.uniform(lo, hi)
-            yaw = rng.uniform(-np.pi, np.pi)
+        poses = np.column_stack([rng.uniform(lo, hi, (4, 2)), rng.uniform(-np.pi, np.pi, 4)])
+        batch_r, batch_i = caster.cast_scans(poses, angles, 0.02, 20.0)
+        for (x, y, yaw), br, bi in zip(poses, batch_r, batch_i):
             r, i = caster.cast(x, y, yaw + angles, 0.02, 20.0)
             rr, ri = cast_rays_reference(segs, x, y, yaw + angles, 0.02, 20.0)
             np.testing.assert_allclose(r, rr, atol=1e-9)
             assert np.array_equal(i >= 0, ri >= 0)
+            np.testing.assert_allclose(br, rr, atol=1e-9)
+            assert np.array_equal(bi >= 0, ri >= 0)
 
 
 def test_extra_segments_are_cast_against_and_indexed_after_the_static_ones():
