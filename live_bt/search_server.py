@@ -169,9 +169,9 @@ class SearchServer:
             return {}
         if not self._plans:
             self.initial_plans()
-        specs = [replace(self.robots[n].spec, start=self.robots[n].pose) for n in robots]
-        team_plan = _plan_coverage(self.grid, specs, self.config.setting, self.observed_mask(),
-                                   self.config.plan_seed + len(self.replans) + 1)
+        team_plan = _replan_coverage(self.grid, [self.robots[n].spec for n in robots],
+                                     {n: self.robots[n].pose for n in robots}, self.config.setting,
+                                     self.observed_mask(), self.config.plan_seed + len(self.replans) + 1)
         out = {}
         for n in robots:
             self._plans[n] = team_plan.plans[n]
@@ -426,6 +426,16 @@ def _plan_coverage(grid, team, setting, observed, seed):
     except ImportError:
         return _fallback_plan(grid, team, observed)
     return plan_coverage(grid, team, setting, observed=observed, seed=seed)
+
+
+def _replan_coverage(grid, team, poses, setting, observed, seed):
+    """Replan from the current (estimated, possibly drifted) poses over what is not yet observed."""
+    try:
+        from .coverage import replan_coverage
+    except ImportError:
+        specs = [replace(s, start=poses[s.name]) for s in team]
+        return _fallback_plan(grid, specs, observed)
+    return replan_coverage(grid, team, poses, setting, observed=observed, seed=seed)
 
 
 class _FallbackSearchMap:

@@ -247,3 +247,13 @@ def test_registry_release_gives_up_after_attempts():
             reg.claim(rid, "hsr", 0.0)
         reg.release(rid, "a1", inspected=False)
     assert reg.get(rid).state == NO_VIEWPOINT and reg.available() == []
+
+
+def test_reallocation_from_a_drifted_pose_near_a_wall():
+    """Estimates drift: a survivor believed 0.1 m from a wall (inside its inflation) is still replanned."""
+    server, _ = make_server(realloc=True)
+    server.initial_plans()
+    server.observe("a1", est(0.1, 2.5), [], [], [])
+    server.report_failure("hsr", FailureReason.FELL)
+    plan = server.plan_for("a1")
+    assert server.plan_version("a1") == 2 and len(plan.waypoints) > 0
