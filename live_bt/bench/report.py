@@ -183,7 +183,7 @@ def plot_difficulty(summary: dict, path: Path) -> None:
         xs = x + (i - (len(settings) - 1) / 2) * width
         ax.bar(xs, [bd[d]["rate"] or 0 for d in DIFFICULTIES], width, label=f"ours: {s}")
         ref = paper.BY_DIFFICULTY.get(s, {})
-        ax.plot(xs, [ref.get(d, np.nan) for d in DIFFICULTIES], "k_", ms=12, mew=2.5)
+        ax.plot(xs, [_paper_difficulty(ref, d) for d in DIFFICULTIES], "k_", ms=12, mew=2.5)
     ax.plot([], [], "k_", ms=12, mew=2.5, label="paper")
     ax.set_xticks(x, DIFFICULTIES)
     ax.set_ylim(0, 1.05)
@@ -191,6 +191,13 @@ def plot_difficulty(summary: dict, path: Path) -> None:
     ax.legend(fontsize=7, loc="lower left")
     ax.grid(axis="y", alpha=0.3)
     _save(fig, path)
+
+
+def _paper_difficulty(ref: dict, d: str, missing: Any = np.nan) -> Any:
+    """The paper's rate for difficulty ``d`` (Lidar CPP states medium and hard only combined)."""
+    if d in ref:
+        return ref[d]
+    return ref.get("medium+hard", missing) if d != "easy" else missing
 
 
 def plot_path_oracle(summary: dict, path: Path) -> None:
@@ -248,7 +255,7 @@ def report_markdown(summary: dict, command: str = "") -> str:
         cells = []
         for d in DIFFICULTIES:
             b = v["by_difficulty"][d]
-            pref = ref.get(d, ref.get("medium+hard") if d != "easy" else None)
+            pref = _paper_difficulty(ref, d, None)
             cells.append(f"{b['found']}/{b['n']} = {_pct(b['rate'])} | {_pct(pref)}")
         lines.append(f"| {s} | " + " | ".join(cells) + " |")
     lines += ["", "(Lidar CPP's paper figure is medium and hard combined.)", "", "![difficulty](difficulty.png)", "",
