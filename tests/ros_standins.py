@@ -45,7 +45,7 @@ def wait_for(cond, timeout: float = 5.0, step: float = 0.01) -> bool:
 class StandInNavigator:
     """See the module docstring. ``goals`` lists every goal received (Pose2D), in order."""
 
-    def __init__(self, namespace: str, start: Pose2D = Pose2D(0.0, 0.0, 0.0), speed: float = 0.5,
+    def __init__(self, namespace: str, start: Pose2D | None = None, speed: float = 0.5,
                  frame_id: str = "map"):
         from action_msgs.msg import GoalStatus, GoalStatusArray
         from action_msgs.srv import CancelGoal
@@ -68,11 +68,12 @@ class StandInNavigator:
         self.bumper_pub = n.create_publisher(Bool, "bumper", 10)
         n.create_subscription(PoseStamped, "goal_pose", self._on_goal, 10)
         n.create_service(CancelGoal, "navigate_to_pose/_action/cancel_goal", self._on_cancel)
-        self.pose, self.speed, self.frame_id = start, speed, frame_id
+        self.pose, self.speed, self.frame_id = start or Pose2D(0.0, 0.0, 0.0), speed, frame_id
         self.goals: list[Pose2D] = []
         self.records: list[dict] = []        # {id, goal, status}
         self.cancel_requests: list[bytes] = []
-        self.abort_goals: set[int] = set()   # 1-based goal numbers to abort when reached ... or at once
+        self.abort_goals: set[int] = set()   # 1-based goal numbers the navigator aborts at once
+        self.cancel_goals: set[int] = set()  # 1-based goal numbers the navigator cancels itself (an operator)
         self.hang = False                    # goals never finish (for cancel tests)
         self.publish_pose = True
         self.t = 0.0
@@ -87,7 +88,8 @@ class StandInNavigator:
                 if r["status"] in (ACCEPTED, EXECUTING):
                     r["status"] = ABORTED  # preempted by the new goal (Nav2 replaces the running goal)
             self.goals.append(goal)
-            status = ABORTED if len(self.goals) in self.abort_goals else EXECUTING
+            k = len(self.goals)
+            status = ABORTED if k in self.abort_goals else CANCELED if k in self.cancel_goals else EXECUTING
             self.records.append({"id": uuid.uuid4().bytes, "goal": goal, "status": status})
         self._publish_status()
 
