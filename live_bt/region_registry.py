@@ -37,6 +37,7 @@ class TeamRegion:
     claimed_at: float | None = None
     sources: set[tuple[str, str]] = field(default_factory=set)  # (robot, tracker region id)
     attempts: int = 0  # claims released without an inspection
+    no_viewpoint: bool = False  # set by the viewpoint search when no pose can see the region
 
     @property
     def available(self) -> bool:

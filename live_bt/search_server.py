@@ -266,10 +266,12 @@ class SearchServer:
         for d, region in sorted(zip(dist, candidates), key=lambda p: p[0]):
             if not np.isfinite(d):
                 break
+            region.no_viewpoint = False
             view = self._viewpoint_for(region, rec.spec, pose)
             if view is None:
-                self.registry.mark_no_viewpoint(region.id)
-                continue
+                if region.no_viewpoint:          # no pose anywhere sees it: never offer it again
+                    self.registry.mark_no_viewpoint(region.id)
+                continue                         # only this robot cannot reach a viewpoint
             self.registry.claim(region.id, robot, self.clock.now())
             return PriorityWaypoint(region.id, view)
         return None
@@ -306,7 +308,9 @@ class SearchServer:
         if priority_waypoint is not None and self.navgrid is not None:
             return priority_waypoint(region, self.navgrid, spec.camera, self.segments, robot_xy=(pose.x, pose.y),
                                      **self._viewpoint)
-        return _fallback_viewpoint(region, spec, pose, self.navgrid)
+        view = _fallback_viewpoint(region, spec, pose, self.navgrid)
+        region.no_viewpoint = view is None
+        return view
 
     # -- robot health -------------------------------------------------------------------------------
     def report_failure(self, robot: str, reason: FailureReason) -> None:

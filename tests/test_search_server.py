@@ -257,3 +257,22 @@ def test_reallocation_from_a_drifted_pose_near_a_wall():
     server.report_failure("hsr", FailureReason.FELL)
     plan = server.plan_for("a1")
     assert server.plan_version("a1") == 2 and len(plan.waypoints) > 0
+
+
+class ClosedWorld(FakeWorld):
+    """The two rooms without the door: a robot in one room cannot reach the other."""
+
+    def __init__(self):
+        super().__init__()
+        self.map = VectorMap(np.array([(0, 0, 12, 0), (12, 0, 12, 5), (12, 5, 0, 5), (0, 5, 0, 0), (6, 0, 6, 5)],
+                                      dtype=float), "closed")
+
+
+def test_region_unreachable_for_one_robot_stays_open_for_the_other():
+    team = [RobotSpec("a1", Pose2D(1, 1, 0), 0.5, 0.25), RobotSpec("hsr", Pose2D(11, 4, math.pi), 0.3, 0.25)]
+    server = SearchServer(ClosedWorld(), team, ServerConfig(live=True), SimClock(), targets=["left"])
+    server.observe("a1", est(2, 2.5), [], [Region("a", 3.0, 2.5)], [])
+    assert server.offer_region("hsr", Pose2D(11, 4, 0)) is None      # other side of a closed wall
+    assert server.registry.available() and server.registry.all()[0].state == OPEN
+    offer = server.offer_region("a1", Pose2D(2, 2.5, 0))
+    assert offer is not None and offer.pose.x < 6.0
