@@ -176,7 +176,7 @@ def run_bench(out_dir: str | os.PathLike, trials: list[Trial], trial_fn: TrialFn
             consume(_work(a))
     else:
         ctx = mp.get_context("fork") if "fork" in mp.get_all_start_methods() else mp.get_context()
-        with ctx.Pool(processes=jobs, maxtasksperchild=4) as pool:
+        with ctx.Pool(processes=jobs, maxtasksperchild=None) as pool:
             for item in pool.imap_unordered(_work, args):
                 consume(item)
     if bar:
