@@ -93,27 +93,26 @@ def setup():
     return clock, robot, server
 
 
-def per_tick(fn, ticks=TICKS) -> float:
-    runs = []
+def per_tick(fns, ticks=TICKS) -> list[float]:
+    """Median seconds per call of each function, measured in alternation so machine load hits both alike."""
+    runs: list[list[float]] = [[] for _ in fns]
     for _ in range(REPEATS):
-        t0 = time.perf_counter()
-        for _ in range(ticks):
-            fn()
-        runs.append((time.perf_counter() - t0) / ticks)
-    return statistics.median(runs)
+        for i, fn in enumerate(fns):
+            t0 = time.perf_counter()
+            for _ in range(ticks):
+                fn()
+            runs[i].append((time.perf_counter() - t0) / ticks)
+    return [statistics.median(r) for r in runs]
 
 
 def overhead() -> tuple[float, float]:
     mission = load_mission("live", load_world=False)
     clock, robot, server = setup()
     ctx = RobotContext("r1", robot, clock, WaypointManager(20.0), server)
-    server.healthy_robots = lambda: ["r1"]
     rt = RobotRuntime("r1", robot, ctx, build_tree(mission.tree, ctx), server, _NullLog())
-    exe = per_tick(lambda: rt.tick(0.0))
     clock2, robot2, server2 = setup()
-    wpm2 = WaypointManager(20.0)
-    root = hand_built(robot2, server2, wpm2, server2.plans["r1"].waypoints)
-    hand = per_tick(root.tick_once)
+    root = hand_built(robot2, server2, WaypointManager(20.0), server2.plans["r1"].waypoints)
+    exe, hand = per_tick([lambda: rt.tick(0.0), root.tick_once])
     return exe, hand
 
 
@@ -131,6 +130,7 @@ def mission_team_tick(sim_seconds: float = 60.0) -> dict[str, float]:
             t0 = time.perf_counter()
             for rt in run.runtimes:
                 rt.localize(now)
+                rt.log_plan(now)
             run.server.check_heartbeats(now)
             loc_t.append(time.perf_counter() - t0)
         t0 = time.perf_counter()

@@ -23,7 +23,7 @@ from .mission.loader import Mission, load_mission
 from .mission.robot_runtime import RobotRuntime, observed_fn
 from .mission.tree_spec import build_tree
 from .plugins import load_plugin
-from .robot import PluginContext
+from .robot import FailureReason, PluginContext
 from .waypoint_manager import WaypointManager
 
 Progress = Callable[[dict[str, Any]], None]
@@ -200,8 +200,12 @@ class MissionRun:
             for rt in self.runtimes:
                 if not rt.ctx.failed:           # a robot out of the mission no longer feeds the server
                     rt.localize(now)
+            by_name = {rt.name: rt for rt in self.runtimes}
             for name in self.server.check_heartbeats(now):
+                by_name[name].lost(FailureReason.COMMS_LOST)
                 self._event(now, f"{name}: no heartbeat for {self.server.config.heartbeat_timeout:.0f} s (comms lost)")
+            for rt in self.runtimes:
+                rt.log_plan(now)
             self.log.entropy(now, self.server.entropy())
             self.log.search_map(now, self.server.search_map.to_occupancy_data(), self.server.grid.resolution,
                                 self.server.grid.origin)
@@ -247,6 +251,7 @@ class MissionRun:
                 break
         self.end_reason = reason
         for rt in self.runtimes:
+            rt.log_plan(self.clock.now())
             rt.plugin.stop()
         self._event(self.clock.now(), f"mission ended: {reason.replace('_', ' ')}")
         return reason

@@ -87,17 +87,23 @@ class RobotRuntime:
             self.server.release_region(self.name, pw.region_id, False)
 
     # -- behavior tree ----------------------------------------------------------------------------
-    def tick(self, now: float) -> None:
-        if self.finished:
-            return
-        if not self.ctx.failed and self.name not in self.server.healthy_robots():
-            self.ctx.failed, self.ctx.state = True, "failed"      # the server gave up on us (comms lost)
-            self.ctx.last_failure = self.ctx.last_failure or getattr(self.server.robots[self.name], "reason", None)
-        self.tree.tick_once()
+    def lost(self, reason) -> None:
+        """The server gave up on this robot (no heartbeat): it is out of the mission."""
+        if not self.ctx.failed:
+            self.ctx.failed, self.ctx.state = True, "failed"
+            self.ctx.last_failure = self.ctx.last_failure or reason
+
+    def log_plan(self, now: float) -> None:
+        """Record the robot's plan when the server's version of it changed."""
         version = self.server.plan_version(self.name)
         if version != self.logged_version:
             self.logged_version = version
             self.log.plan(self.name, now, self.server.plan_for(self.name))
+
+    def tick(self, now: float) -> None:
+        if self.finished:
+            return
+        self.tree.tick_once()
         if self.tree.status in (Status.SUCCESS, Status.FAILURE):
             self.finished = True
             self.plugin.stop()
