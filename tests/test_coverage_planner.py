@@ -172,3 +172,17 @@ def test_replan_from_a_pose_drifted_into_a_wall_is_snapped():
     plan = replan_coverage(grid, team(), {"hsr": Pose2D(6.05, 1.0)}, "lidar_cpp")
     assert plan.coverage >= 0.99
     assert any("moved to free space" in n for n in plan.notes)
+
+
+def test_waypoints_are_free_for_the_robots_navigation(lidar_plan):
+    from live_bt.navgrid import NavGrid
+
+    grid = two_rooms()
+    for r in team():
+        ng = NavGrid(grid, r.footprint_radius)
+        p = lidar_plan.plans[r.name]
+        assert all(ng.is_free((w.x, w.y)) for w in p.waypoints)
+        prev = (r.start.x, r.start.y)
+        for w in p.waypoints[:4]:
+            assert ng.plan(prev, (w.x, w.y)) is not None
+            prev = (w.x, w.y)

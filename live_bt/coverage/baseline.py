@@ -35,7 +35,7 @@ def baseline_plan(grid, team: list[RobotSpec], setting: str = "lidar_cpp", obser
                    else 0.5 * min(r.camera.max_range for r in prob.team))
     step = max(1, int(round(spacing / pg.resolution)))
     off = np.random.default_rng(seed).integers(0, step, size=2)
-    region = prob.reachable_any()
+    region = prob.viewpoint_region()
     rr, cc = np.meshgrid(np.arange(off[0], pg.shape[0], step), np.arange(off[1], pg.shape[1], step), indexing="ij")
     ok = region[rr, cc] & bool(prob.target.any())  # the baseline does not look at what is already observed
     cells = np.stack([rr[ok], cc[ok]], axis=1)

@@ -67,15 +67,10 @@ class GeodesicGraph:
         sources = np.asarray(sources, dtype=np.int64).reshape(-1)
         targets = np.arange(self.n) if targets is None else np.asarray(targets, dtype=np.int64).reshape(-1)
         flat = self.rows[targets] * self.mask.shape[1] + self.cols[targets]
-        d = np.empty((len(sources), len(targets)))
-        trees = []
         mask = np.ascontiguousarray(self.mask)
-        for i, s in enumerate(sources):
-            dist, pred = _dial(mask, int(self.rows[s]), int(self.cols[s]))
-            di = dist[flat]
-            d[i] = np.where(di >= 0, di * (self.resolution / _UNIT), np.inf)
-            trees.append(pred)
-        return d, trees
+        di, preds = _dial_many(mask, self.rows[sources], self.cols[sources], flat.astype(np.int64))
+        d = np.where(di >= 0, di * (self.resolution / _UNIT), np.inf)
+        return d, list(preds)
 
     def tree_path(self, tree: np.ndarray, target: int) -> np.ndarray:
         """Cells (K, 2) rows/cols from a tree's root to node ``target`` (a predecessor tree of ``distances``)."""
@@ -144,70 +139,78 @@ _NB = 100    # bucket ring size: more than the largest edge weight
 
 
 @numba.njit(cache=True)
-def _dial(mask, sr, sc):
-    """Dial's bucket Dijkstra on the 8-connected grid ``mask`` from cell (sr, sc).
+def _dial_many(mask, src_r, src_c, targets):
+    """Dial's bucket Dijkstra on the 8-connected grid ``mask`` from each cell (src_r[i], src_c[i]).
 
-    Returns integer distances (H*W; -1 unreachable) and flat predecessors (-1 at the root / unreached).
+    Returns integer distances (S, T) to the flat cells ``targets`` (-1 unreachable) and flat predecessor
+    trees (S, H*W; -1 at the root and where unreached). Entry buffers are shared by all sources.
     """
     h, w = mask.shape
     n = h * w
+    s_count = src_r.shape[0]
     inf = np.int64(1) << 60
-    dist = np.full(n, inf, dtype=np.int64)
-    pred = np.full(n, -1, dtype=np.int32)
+    out = np.full((s_count, targets.shape[0]), -1, dtype=np.int64)
+    preds = np.full((s_count, n), -1, dtype=np.int32)
+    dist = np.empty(n, dtype=np.int64)
     cap = 8 * n + 16
     e_node = np.empty(cap, dtype=np.int32)
     e_next = np.empty(cap, dtype=np.int32)
     e_dist = np.empty(cap, dtype=np.int64)
-    head = np.full(_NB, -1, dtype=np.int32)
+    head = np.empty(_NB, dtype=np.int32)
     drs = (-1, -1, -1, 0, 0, 1, 1, 1)
     dcs = (-1, 0, 1, -1, 1, -1, 0, 1)
-    src = sr * w + sc
-    dist[src] = 0
-    e_node[0] = src
-    e_next[0] = -1
-    e_dist[0] = 0
-    head[0] = 0
-    used = 1
-    cur = 0
-    empty_run = 0
-    while empty_run < _NB:
-        b = cur % _NB
-        e = head[b]
-        if e == -1:
-            empty_run += 1
-            cur += 1
-            continue
+    for s in range(s_count):
+        pred = preds[s]
+        dist[:] = inf
+        head[:] = -1
+        src = src_r[s] * w + src_c[s]
+        dist[src] = 0
+        e_node[0] = src
+        e_next[0] = -1
+        e_dist[0] = 0
+        head[0] = 0
+        used = 1
+        cur = 0
         empty_run = 0
-        head[b] = e_next[e]
-        u = e_node[e]
-        du = e_dist[e]
-        if du != dist[u]:
-            continue
-        ur = u // w
-        uc = u - ur * w
-        for k in range(8):
-            vr = ur + drs[k]
-            vc = uc + dcs[k]
-            if vr < 0 or vr >= h or vc < 0 or vc >= w or not mask[vr, vc]:
+        while empty_run < _NB:
+            b = cur % _NB
+            e = head[b]
+            if e == -1:
+                empty_run += 1
+                cur += 1
                 continue
-            if drs[k] != 0 and dcs[k] != 0:
-                if not (mask[vr, uc] and mask[ur, vc]):
+            empty_run = 0
+            head[b] = e_next[e]
+            u = e_node[e]
+            du = e_dist[e]
+            if du != dist[u]:
+                continue
+            ur = u // w
+            uc = u - ur * w
+            for k in range(8):
+                vr = ur + drs[k]
+                vc = uc + dcs[k]
+                if vr < 0 or vr >= h or vc < 0 or vc >= w or not mask[vr, vc]:
                     continue
-                nd = du + _DIAG
-            else:
-                nd = du + _UNIT
-            v = vr * w + vc
-            if nd < dist[v]:
-                dist[v] = nd
-                pred[v] = u
-                if used < cap:
-                    bb = nd % _NB
-                    e_node[used] = v
-                    e_dist[used] = nd
-                    e_next[used] = head[bb]
-                    head[bb] = used
-                    used += 1
-    for i in range(n):
-        if dist[i] == inf:
-            dist[i] = -1
-    return dist, pred
+                if drs[k] != 0 and dcs[k] != 0:
+                    if not (mask[vr, uc] and mask[ur, vc]):
+                        continue
+                    nd = du + _DIAG
+                else:
+                    nd = du + _UNIT
+                v = vr * w + vc
+                if nd < dist[v]:
+                    dist[v] = nd
+                    pred[v] = u
+                    if used < cap:
+                        bb = nd % _NB
+                        e_node[used] = v
+                        e_dist[used] = nd
+                        e_next[used] = head[bb]
+                        head[bb] = used
+                        used += 1
+        for t in range(targets.shape[0]):
+            d = dist[targets[t]]
+            if d < inf:
+                out[s, t] = d
+    return out, preds

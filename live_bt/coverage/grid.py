@@ -52,11 +52,12 @@ class PlanningGrid:
         return (rows >= 0) & (rows < h) & (cols >= 0) & (cols < w)
 
     def inflated_free(self, radius: float) -> np.ndarray:
-        """Cells whose centre is farther than ``radius`` from every blocked cell (where a robot centre may be)."""
+        """Cells where a robot centre may be: at least ``radius`` from the edge of every blocked cell (the
+        same rule as live_bt.navgrid.NavGrid, so a plan's cells are free for the robots' navigation too)."""
         key = round(float(radius), 4)
         if key not in self._inflated:
-            clearance = ndimage.distance_transform_edt(~self.blocked) * self.resolution
-            self._inflated[key] = self.free & (clearance > radius)
+            edge = ndimage.distance_transform_edt(~self.blocked) * self.resolution - 0.5 * self.resolution
+            self._inflated[key] = self.free & (edge >= radius - 1e-9)
         return self._inflated[key]
 
     def clearance(self) -> np.ndarray:

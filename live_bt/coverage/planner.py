@@ -86,7 +86,7 @@ def replan_coverage(grid, team: list[RobotSpec], poses: dict[str, Pose2D], setti
 def _viewpoints(prob: Problem, setting: str, opt: PlannerOptions, rng: np.random.Generator):
     """Candidate viewpoints, then the set cover: chosen cells (N, 2) and headings (None = travel)."""
     pg = prob.pg
-    region = prob.reachable_any()
+    region = prob.viewpoint_region()
     universe = prob.target.ravel()
     gain_m2 = opt.lidar_min_gain_m2 if setting == "lidar_cpp" else opt.camera_min_gain_m2
     min_gain = max(1, int(round(gain_m2 / pg.resolution ** 2)))

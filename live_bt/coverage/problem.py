@@ -43,6 +43,19 @@ class Problem:
             out |= m
         return out
 
+    def viewpoint_region(self, band: float = 0.5) -> np.ndarray:
+        """Where to put viewpoints: cells every robot reaches, plus cells only some reach that lie more than
+        ``band`` m from those (a room only the small robot fits in, a robot shut in alone), but not the thin
+        strip along walls that only the slimmest robot fits, which would load all the work on it."""
+        union = self.reachable_any()
+        common = np.ones(self.pg.shape, dtype=bool)
+        for m in self.reach.values():
+            common &= m
+        if not common.any():
+            return union
+        near = ndimage.distance_transform_edt(~common) * self.pg.resolution <= band
+        return common | (union & ~near)
+
 
 def _key(radius: float) -> float:
     return round(float(radius), 4)
