@@ -186,3 +186,25 @@ def test_waypoints_are_free_for_the_robots_navigation(lidar_plan):
         for w in p.waypoints[:4]:
             assert ng.plan(prev, (w.x, w.y)) is not None
             prev = (w.x, w.y)
+
+
+def test_observed_on_a_finer_map_is_pooled_and_shapes_are_checked():
+    from live_bt.maps.occupancy import OccupancyGrid
+
+    d = np.repeat(np.repeat(two_rooms().data, 2, axis=0), 2, axis=1)   # the same map at 0.05 m
+    fine = OccupancyGrid(d, 0.05, Pose2D(0.0, 0.0, 0.0))
+    observed = np.zeros(d.shape, dtype=bool)
+    observed[:, :120] = True                                            # left room seen
+    plan = plan_coverage(fine, team(), "lidar_cpp", observed=observed)
+    assert plan.resolution == pytest.approx(0.1)
+    assert all(w.x > 5.0 for p in plan.plans.values() for w in p.waypoints)
+    with pytest.raises(InputError, match="observed|shape"):
+        plan_coverage(fine, team(), "lidar_cpp", observed=np.zeros((3, 3), bool))
+
+
+def test_rotated_map_origin_is_refused():
+    from live_bt.maps.occupancy import OccupancyGrid
+
+    g = OccupancyGrid(two_rooms().data, 0.1, Pose2D(0.0, 0.0, 0.3))
+    with pytest.raises(InputError, match="rotated"):
+        plan_coverage(g, team(), "lidar_cpp")

@@ -94,8 +94,9 @@ def build_problem(grid, team, observed=None, resolution: float | None = None, sn
         left &= ~pg.pool_mask(observed)
     target = left & body
     unreachable = left & ~body
-    if unreachable.any():
-        notes.append(f"{unreachable.sum() * pg.resolution ** 2:.1f} m^2 of free space no robot can reach")
+    area = unreachable.sum() * pg.resolution ** 2
+    if area >= 0.01:
+        notes.append(f"{area:.2f} m^2 of free space no robot can reach")
     return Problem(pg, team, graphs, start_node, reach, target, unreachable, notes)
 
 
