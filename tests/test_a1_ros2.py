@@ -43,6 +43,11 @@ class FakeBase:
         self.Odometry, self.Bool = Odometry, Bool
         self.odom_pub = self.node.create_publisher(Odometry, "odom", 10)
         self.fall_pub = self.node.create_publisher(Bool, "fallen", 10)
+        from sensor_msgs.msg import LaserScan as ScanMsg
+        from visualization_msgs.msg import MarkerArray
+
+        self.scan_pub = self.node.create_publisher(ScanMsg, "scan", 10)
+        self.det_pub = self.node.create_publisher(MarkerArray, "detected_objects", 10)
         self.node.create_subscription(Twist, "cmd_vel", self._on_cmd, 10)
         self.ex = SingleThreadedExecutor(context=self.ctx)
         self.ex.add_node(self.node)
@@ -84,6 +89,7 @@ def ros_rig():
     model = RobotModel(kind="a1", footprint_radius=0.3, max_linear_speed=0.6, max_angular_speed=1.0)
     robot = load_plugin("a1")("a1", model, {"adapter": "ros2", "start": [2.0, 1.0, 0.0],
                                             "ros2": {"namespace": ns, "fall_topic": "fallen",
+                                                     "scan": "scan", "detections": "detected_objects",
                                                      "heartbeat_timeout": 1.0},
                                             "stale_timeout": 1.0}, PluginContext(clock=clock))
 
@@ -140,6 +146,31 @@ def test_non_finite_odometry_is_counted_and_ignored(ros_rig):
     run(2.0, publish=False, until=lambda: robot.adapter.counters()["malformed"] >= 6)
     assert robot.adapter.counters()["malformed"] == 6
     assert robot.pose().pose == good
+
+
+def test_scans_and_detections_from_the_robots_own_topics(ros_rig):
+    import numpy as np
+
+    from live_bt.detection import Detection
+    from live_bt.ros2.convert import detection_markers, laserscan_msg
+    from live_bt.scan import LaserScan
+
+    robot, base, run = ros_rig
+    assert robot.scan() is None and robot.detections() == []
+    scan = LaserScan(angle_min=-1.0, angle_increment=0.01, range_min=0.1, range_max=10.0,
+                     ranges=np.linspace(1, 2, 201, dtype=np.float32), stamp=0.0)
+    base.scan_pub.publish(laserscan_msg(scan))
+    base.det_pub.publish(detection_markers([Detection("suitcase_a", 3.0, 4.0, 0.0, "a1", confidence=0.8)]))
+    bad = laserscan_msg(scan)
+    bad.angle_increment = float("nan")
+    base.scan_pub.publish(bad)
+    run(2.0, until=lambda: robot.scan() is not None and robot.adapter.counters()["malformed"] >= 1)
+    got = robot.scan()
+    assert got is not None and len(got.ranges) == 201 and got.ranges[0] == pytest.approx(1.0)
+    dets = robot.detections()
+    assert [(d.target, d.x, d.y, d.robot) for d in dets] == [("suitcase_a", 3.0, 4.0, "a1")]
+    assert robot.detections() == [], "each detection is handed out once"
+    assert robot.adapter.counters()["malformed"] == 1
 
 
 def test_quaternion_yaw_and_config_errors():

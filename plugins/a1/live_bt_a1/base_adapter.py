@@ -63,6 +63,14 @@ class BaseAdapter(ABC):
     def link_alive(self, now: float) -> bool:
         """True while the base's heartbeat (or odometry, where there is no heartbeat) is fresh."""
 
+    def scan(self):
+        """The robot's latest LaserScan when the transport carries its lidar (ROS 2), else None."""
+        return None
+
+    def take_detections(self) -> list:
+        """Camera detections received since the last call, when the transport carries them."""
+        return []
+
     def counters(self) -> dict[str, int]:
         """Diagnostics: frames received and malformed ones by kind."""
         return {}
@@ -74,8 +82,8 @@ class BaseAdapter(ABC):
 ADAPTERS = ("can", "ros2")
 
 
-def make_adapter(kind: str, config: dict[str, Any] | None, context: Any = None) -> BaseAdapter:
-    """The adapter named ``kind`` ("can" or "ros2") built from its config mapping."""
+def make_adapter(kind: str, config: dict[str, Any] | None, context: Any = None, name: str = "a1") -> BaseAdapter:
+    """The adapter named ``kind`` ("can" or "ros2") built from its config mapping, for robot ``name``."""
     if kind == "can":
         from .can_adapter import CanBaseAdapter, CanConfig
 
@@ -83,5 +91,5 @@ def make_adapter(kind: str, config: dict[str, Any] | None, context: Any = None) 
     if kind == "ros2":
         from .ros2_adapter import Ros2BaseAdapter, Ros2Config
 
-        return Ros2BaseAdapter(Ros2Config.from_dict(config), context)
+        return Ros2BaseAdapter(Ros2Config.from_dict(config), context, robot=name)
     raise ValueError(f"A1 'adapter' must be one of {list(ADAPTERS)}, got {kind!r}")

@@ -143,7 +143,7 @@ class A1Plugin(RobotPlugin):
         try:
             self.lidar = self._lidar(context)
             self.adapter = adapter if adapter is not None else make_adapter(params.adapter, self._adapter_config(),
-                                                                            context)
+                                                                            context, name=name)
         except BaseException:
             if self.emulator is not None:
                 self.emulator.close()
@@ -210,11 +210,13 @@ class A1Plugin(RobotPlugin):
         return PoseEstimate(self.start.compose(Pose2D(odom.x, odom.y, odom.yaw)), odom.stamp, "map")
 
     def scan(self) -> LaserScan | None:
-        """The emulated lidar's latest scan; None on the robot (its lidar driver publishes on its own)."""
-        return None if self.lidar is None else self.lidar.last
+        """The emulated lidar's latest scan, else the adapter's (ROS 2 ``scan`` topic), else None."""
+        return self.lidar.last if self.lidar is not None else self.adapter.scan()
 
     def detections(self) -> list[Detection]:
-        return []
+        """Detections since the last call (ROS 2 ``detections`` topic); none over CAN."""
+        with self._lock:
+            return list(self.adapter.take_detections())
 
     # --- motion --------------------------------------------------------------------------------------
     def navigate(self, goal: Pose2D) -> NavigationHandle:

@@ -1,8 +1,11 @@
 """The A1 base over ROS 2: geometry_msgs/Twist on ``cmd_vel``, nav_msgs/Odometry from ``odom``.
 
-rclpy is imported only when this adapter is chosen; without it the error says what to install. The
-node runs in its own rclpy context and is spun without blocking from ``poll`` (driven by the mission
-clock). Fresh odometry is the base's heartbeat; an optional std_msgs/Bool topic reports a fall.
+Built on live_bt.ros2's shared plumbing (``RosNode``: a node in a private rclpy context; message
+conversions), imported only when this adapter is chosen, so rclpy stays optional; without it the error
+says what to install. The node is spun without blocking from ``poll`` (driven by the mission clock).
+Fresh odometry is the base's heartbeat; an optional std_msgs/Bool topic reports a fall. Optional
+sensor topics give the plugin the A1's own lidar (sensor_msgs/LaserScan) and detector (MarkerArray,
+live_bt.ros2.convert's detection encoding). Bad messages are counted and dropped.
 """
 
 from __future__ import annotations
@@ -10,6 +13,9 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 from typing import Any
+
+from live_bt.detection import Detection
+from live_bt.scan import LaserScan
 
 from .base_adapter import BaseAdapter, BaseStatus, Odometry
 from .config import from_mapping, positive
@@ -25,6 +31,8 @@ class Ros2Config:
     cmd_vel: str = "cmd_vel"
     odom: str = "odom"
     fall_topic: str | None = None     # std_msgs/Bool, true = the base fell (or has a terminal fault)
+    scan: str | None = None           # sensor_msgs/LaserScan of the A1's lidar (None: no scans)
+    detections: str | None = None     # visualization_msgs/MarkerArray of its detector (None: no detections)
     namespace: str = ""
     node_name: str = "live_bt_a1"
     heartbeat_timeout: float = 0.5    # s without odometry -> link lost (robot stopped)
@@ -36,6 +44,10 @@ class Ros2Config:
         for key in ("cmd_vel", "odom", "node_name"):
             if not isinstance(getattr(self, key), str) or not getattr(self, key):
                 raise ValueError(f"A1 'ros2.{key}' must be a non-empty string")
+        for key in ("fall_topic", "scan", "detections"):
+            v = getattr(self, key)
+            if v is not None and (not isinstance(v, str) or not v):
+                raise ValueError(f"A1 'ros2.{key}' must be a topic name or null")
 
     @classmethod
     def from_dict(cls, data: dict[str, Any] | None) -> Ros2Config:
@@ -44,14 +56,18 @@ class Ros2Config:
 
 def _import_ros():
     try:
-        import rclpy
         from geometry_msgs.msg import Twist
         from nav_msgs.msg import Odometry as OdometryMsg
-        from rclpy.executors import SingleThreadedExecutor
+        from sensor_msgs.msg import LaserScan as ScanMsg
         from std_msgs.msg import Bool
+        from visualization_msgs.msg import MarkerArray
+
+        from live_bt.ros2.ros_node import RosNode, require_rclpy
+
+        require_rclpy()
     except ImportError as exc:
         raise ImportError(f"{INSTALL_HINT} ({exc})") from exc
-    return rclpy, Twist, OdometryMsg, Bool, SingleThreadedExecutor
+    return RosNode, Twist, OdometryMsg, Bool, ScanMsg, MarkerArray
 
 
 def yaw_from_quaternion(x: float, y: float, z: float, w: float) -> float:
@@ -59,30 +75,33 @@ def yaw_from_quaternion(x: float, y: float, z: float, w: float) -> float:
 
 
 class Ros2BaseAdapter(BaseAdapter):
-    """Host side of the A1 over ROS 2 topics (non-blocking; ``poll`` spins the node once with zero timeout)."""
+    """Host side of the A1 over ROS 2 topics (non-blocking; ``poll`` runs the queued callbacks, never waits)."""
 
-    def __init__(self, config: Ros2Config | None = None, context: Any = None):
+    def __init__(self, config: Ros2Config | None = None, context: Any = None, robot: str = "a1"):
         self.config = c = config or Ros2Config()
-        rclpy, Twist, OdometryMsg, Bool, Executor = _import_ros()
+        RosNode, Twist, OdometryMsg, Bool, ScanMsg, MarkerArray = _import_ros()
         self._Twist = Twist
-        self._rcl_context = rclpy.Context()
-        kwargs = {} if c.domain_id is None else {"domain_id": int(c.domain_id)}
-        rclpy.init(context=self._rcl_context, **kwargs)
-        self.node = rclpy.create_node(c.node_name, namespace=c.namespace or None, context=self._rcl_context)
-        self._pub = self.node.create_publisher(Twist, c.cmd_vel, c.qos_depth)
-        self._sub = self.node.create_subscription(OdometryMsg, c.odom, self._on_odom, c.qos_depth)
-        self._fall_sub = None
+        self.robot = robot
+        self.ros = RosNode(c.node_name, namespace=c.namespace or None, domain_id=c.domain_id)
+        node = self.ros.node
+        self._pub = node.create_publisher(Twist, c.cmd_vel, c.qos_depth)
+        node.create_subscription(OdometryMsg, c.odom, self._on_odom, c.qos_depth)
         if c.fall_topic:
-            self._fall_sub = self.node.create_subscription(Bool, c.fall_topic, self._on_fall, c.qos_depth)
-        self._executor = Executor(context=self._rcl_context)
-        self._executor.add_node(self.node)
+            node.create_subscription(Bool, c.fall_topic, self._on_fall, c.qos_depth)
+        if c.scan:
+            node.create_subscription(ScanMsg, c.scan, self._on_scan, c.qos_depth)
+        if c.detections:
+            node.create_subscription(MarkerArray, c.detections, self._on_detections, c.qos_depth)
         self._now = 0.0
         self._odom: Odometry | None = None
+        self._scan: LaserScan | None = None
+        self._detections: list[Detection] = []
         self._fell = False
         self.malformed = 0
         self.received = 0
         self._callbacks = 0
 
+    # --- callbacks (run inside poll, in the caller's thread) ------------------------------------------
     def _on_odom(self, msg) -> None:
         self._callbacks += 1
         p, q, t = msg.pose.pose.position, msg.pose.pose.orientation, msg.twist.twist
@@ -98,11 +117,31 @@ class Ros2BaseAdapter(BaseAdapter):
         self._callbacks += 1
         self._fell = self._fell or bool(msg.data)
 
+    def _on_scan(self, msg) -> None:
+        from live_bt.ros2.convert import laserscan_from_msg
+
+        self._callbacks += 1
+        try:
+            self._scan = laserscan_from_msg(msg, stamp=self._now)
+        except ValueError:  # BadMessage
+            self.malformed += 1
+
+    def _on_detections(self, msg) -> None:
+        from live_bt.ros2.convert import detections_from_markers
+
+        self._callbacks += 1
+        try:
+            self._detections.extend(detections_from_markers(msg, stamp=self._now, robot=self.robot))
+        except ValueError:  # BadMessage
+            self.malformed += 1
+        del self._detections[:-1000]  # bounded if nobody reads them
+
+    # --- BaseAdapter ----------------------------------------------------------------------------------
     def poll(self, now: float) -> None:
         self._now = now
         for _ in range(100):  # bounded: take what is queued, never wait
             before = self._callbacks
-            self._executor.spin_once(timeout_sec=0.0)
+            self.ros.executor.spin_once(timeout_sec=0.0)
             if self._callbacks == before:
                 break
 
@@ -121,13 +160,15 @@ class Ros2BaseAdapter(BaseAdapter):
     def link_alive(self, now: float) -> bool:
         return self._odom is not None and now - self._odom.stamp <= self.config.heartbeat_timeout
 
+    def scan(self) -> LaserScan | None:
+        return self._scan
+
+    def take_detections(self) -> list[Detection]:
+        out, self._detections = self._detections, []
+        return out
+
     def counters(self) -> dict[str, int]:
         return {"rx_odom": self.received, "malformed": self.malformed}
 
     def close(self) -> None:
-        try:
-            self._executor.shutdown()
-            self.node.destroy_node()
-        finally:
-            if self._rcl_context.ok():
-                self._rcl_context.shutdown()
+        self.ros.close()
