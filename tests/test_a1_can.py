@@ -481,3 +481,17 @@ def test_emulator_command_line_serves_a_host_on_wall_time(capsys):
     out = capsys.readouterr().out
     assert "a1 emulator:" in out and "commands" in out
     assert host.odometry() is not None and host.odometry().x > 0.0
+
+
+@pytest.mark.parametrize("params, key", [
+    ({"carrot": {"max_vx": 3.0}}, "max_vx"),
+    ({"can": {"interface": "socketcan"}}, "channel"),
+    ({"emulator": {"odom_rate": -1}}, "odom_rate"),
+    ({"adapter": "ros2", "ros2": {"cmd_vel": ""}}, "cmd_vel"),
+])
+def test_check_params_refuses_without_opening_anything(params, key):
+    from live_bt_a1.plugin import check_params
+
+    with pytest.raises(ValueError, match=key):
+        check_params(A1_MODEL, params)
+    assert check_params(A1_MODEL, {"can": {"interface": "socketcan", "channel": "can0"}}).adapter == "can"

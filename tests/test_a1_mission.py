@@ -51,3 +51,28 @@ def test_executive_drives_the_a1_plugin_along_its_coverage_plan(tmp_path):
     assert result["robots"]["a1"]["path_length"] == pytest.approx(a1.emulator.distance, rel=0.05)
     c = a1.counters()
     assert c["malformed"] == 0 and c["safety_zero_stale"] == 0 and c["safety_zero_link"] == 0
+
+
+def test_team_a1_can_runs_briefly_with_the_hsr_simulated():
+    pytest.importorskip("live_bt_sim.plugin", reason="the simulator plugin is needed for the HSR")
+    from live_bt_a1.plugin import A1Plugin
+
+    from live_bt.runner import prepare_run
+
+    run = prepare_run("team_a1_can", seed=3, time_limit=25.0)
+    try:
+        a1 = run.plugins["a1"]
+        assert isinstance(a1, A1Plugin) and a1.emulator is not None and a1.lidar is not None
+        start = a1.start
+        reason = run.run()
+        result = run.result()
+    finally:
+        run.close()
+    assert reason in ("time_limit", "all_targets_found")
+    assert start == run.world.initial_conditions[run.ic]["a1"], "odometry is put in the map frame at the IC pose"
+    assert a1.emulator.distance > 3.0 and a1.outcomes["succeeded"] >= 1
+    assert result["robots"]["a1"]["path_length"] > 3.0
+    assert result["robots"]["a1"]["failure"] is None and a1.healthy()
+    assert result["robots"]["hsr"]["path_length"] > 1.0, "the simulated HSR ran beside it"
+    c = a1.counters()
+    assert c["malformed"] == 0 and c["safety_zero_stale"] == 0

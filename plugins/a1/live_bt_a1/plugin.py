@@ -381,6 +381,28 @@ def _initial_pose(name: str, context: PluginContext) -> Pose2D:
     return Pose2D(0.0, 0.0, 0.0)
 
 
+def check_params(model: RobotModel, params: dict[str, Any] | None) -> A1Params:
+    """Validate the plugin's params for ``model`` without opening a bus or a node (for ``live-bt validate``).
+
+    Raises ValueError naming the key, as ``create`` would.
+    """
+    p = A1Params.from_dict(params)
+    carrot = CarrotParams.from_model(model, control_period=1.0 / p.control_rate, **p.carrot)
+    SafetyLimits.from_planner(carrot, p.stale_timeout)
+    if p.adapter == "can":
+        from .can_adapter import CanConfig
+        from .emulator import EmulatorConfig
+
+        CanConfig.from_dict(p.can)
+        if isinstance(p.emulator, dict):
+            EmulatorConfig.from_dict(p.emulator)
+    else:
+        from .ros2_adapter import Ros2Config
+
+        Ros2Config.from_dict(p.ros2)
+    return p
+
+
 def create(name: str, model: RobotModel, params: dict[str, Any] | None, context: PluginContext) -> A1Plugin:
     """Entry point ``a1`` of the ``live_bt.robots`` group."""
     return A1Plugin(name, model, A1Params.from_dict(params), context)
