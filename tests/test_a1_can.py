@@ -495,3 +495,16 @@ def test_check_params_refuses_without_opening_anything(params, key):
     with pytest.raises(ValueError, match=key):
         check_params(A1_MODEL, params)
     assert check_params(A1_MODEL, {"can": {"interface": "socketcan", "channel": "can0"}}).adapter == "can"
+
+
+def test_close_is_idempotent_and_stop_after_close_is_harmless(rig):
+    r = rig()
+    r.robot.navigate(Pose2D(3.0, 2.0, 0.0))
+    r.run(1.0)
+    r.robot.close()
+    r.robot.close()
+    r.robot.stop()
+    h = r.robot.navigate(Pose2D(1.0, 2.0, 0.0))
+    r.run(0.2)  # the closed plugin no longer steps
+    assert h.status is NavStatus.FAILED and h.reason is FailureReason.COMMS_LOST
+    assert r.robot.last_command == (0.0, 0.0, 0.0)

@@ -154,6 +154,7 @@ class A1Plugin(RobotPlugin):
         self._failure: FailureReason | None = None
         self._link_lost_since: float | None = None
         self._last_cmd = (0.0, 0.0, 0.0)
+        self._closed = False
         self.path_length = 0.0
         self._last_xy: tuple[float, float] | None = None
         self.driver = ClockDriver(self.clock, params.control_rate, self._step, name=name)
@@ -228,6 +229,8 @@ class A1Plugin(RobotPlugin):
             self.planner.stop()
             if self._failure is not None:
                 handle._finish(NavStatus.FAILED, self._failure)
+            elif self._closed:
+                handle._finish(NavStatus.FAILED, FailureReason.COMMS_LOST)
             elif self.safety.estopped:
                 handle._finish(NavStatus.CANCELLED, FailureReason.CANCELLED)
             return handle
@@ -258,6 +261,8 @@ class A1Plugin(RobotPlugin):
     def _halt(self) -> None:
         self.planner.stop()
         self._last_cmd = self.safety.stop()
+        if self._closed:
+            return  # the link is gone; the base's own watchdog has stopped it
         self.adapter.send_velocity(0.0, 0.0, 0.0, self.clock.now(), estop=self.safety.estopped)
 
     def healthy(self) -> bool:
@@ -282,10 +287,13 @@ class A1Plugin(RobotPlugin):
 
     def close(self) -> None:
         with self._lock:
+            if self._closed:
+                return
             self.driver.close()
             try:
                 self._halt()
             finally:
+                self._closed = True
                 self.adapter.close()
                 if self.emulator is not None:
                     self.emulator.close()
