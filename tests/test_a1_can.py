@@ -508,3 +508,21 @@ def test_close_is_idempotent_and_stop_after_close_is_harmless(rig):
     r.run(0.2)  # the closed plugin no longer steps
     assert h.status is NavStatus.FAILED and h.reason is FailureReason.COMMS_LOST
     assert r.robot.last_command == (0.0, 0.0, 0.0)
+
+
+def test_a_frozen_heartbeat_counter_is_not_a_live_base(rig):
+    r = rig()
+    h = r.robot.navigate(Pose2D(8.0, 2.0, 0.0))
+    r.run(2.0)
+    r.emu.silent_heartbeat = True
+    replay = can.Bus(interface="virtual", channel=r.channel)
+    frame = FrameCodec().encode("A1_BaseHeartbeat", {"counter": 42})
+    try:
+        for _ in range(100):   # the same heartbeat frame over and over, as a hung base loop might send
+            replay.send(frame)
+            r.run(0.01)
+    finally:
+        replay.shutdown()
+    assert r.robot.last_command == (0.0, 0.0, 0.0)
+    assert r.robot.counters()["stale_heartbeats"] >= 90
+    assert h.status is NavStatus.RUNNING or h.reason is FailureReason.COMMS_LOST

@@ -64,6 +64,8 @@ class CanBaseAdapter(BaseAdapter):
         self._twist = (0.0, 0.0, 0.0)
         self._status: BaseStatus | None = None
         self._last_base_heartbeat: float | None = None
+        self._last_base_counter: int | None = None
+        self.stale_heartbeats = 0
         self._next_heartbeat = -math.inf
         self._hb_counter = 0
         self._cmd_counter = 0
@@ -93,7 +95,12 @@ class CanBaseAdapter(BaseAdapter):
             self._status = BaseStatus(self.codec.mode_name(int(v["mode"])), int(v["faults"]), float(v["battery"]),
                                       stamp=now)
         elif name == "A1_BaseHeartbeat":
-            self._last_base_heartbeat = now
+            counter = int(v["counter"])
+            if counter != self._last_base_counter:  # a repeated counter is a replayed or frozen frame
+                self._last_base_heartbeat = now
+                self._last_base_counter = counter
+            else:
+                self.stale_heartbeats += 1
         # our own frame types (a second host on the bus) are valid but not for us: ignore
 
     def send_velocity(self, vx: float, vy: float, wz: float, now: float, estop: bool = False) -> None:
@@ -126,6 +133,7 @@ class CanBaseAdapter(BaseAdapter):
         out.update({f"malformed_{k}": v for k, v in self.codec.malformed.items()})
         out["malformed"] = sum(self.codec.malformed.values())
         out["send_errors"] = self.send_errors
+        out["stale_heartbeats"] = self.stale_heartbeats
         return out
 
     def close(self) -> None:
