@@ -208,3 +208,16 @@ def test_rotated_map_origin_is_refused():
     g = OccupancyGrid(two_rooms().data, 0.1, Pose2D(0.0, 0.0, 0.3))
     with pytest.raises(InputError, match="rotated"):
         plan_coverage(g, team(), "lidar_cpp")
+
+
+def test_pruning_drops_viewpoints_the_path_already_sweeps():
+    from live_bt.coverage import PlannerOptions
+
+    grid = two_rooms()
+    full = plan_coverage(grid, team(), "lidar_cpp", options=PlannerOptions(prune=False))
+    pruned = plan_coverage(grid, team(), "lidar_cpp")
+    assert pruned.waypoint_count < full.waypoint_count
+    assert pruned.total_length < full.total_length
+    assert pruned.coverage >= 0.99
+    # without the sweep the waypoints alone no longer cover it all: the path does the work
+    assert pruned.waypoint_coverage < pruned.coverage

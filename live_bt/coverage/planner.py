@@ -19,6 +19,7 @@ from ..errors import InputError
 from ..geometry import Pose2D, wrap_angle
 from .evaluate import team_plan
 from .problem import Problem, assemble_plan, build_problem, leg_tables
+from .prune import prune_lidar_routes
 from .routing import RoutingOptions, solve_min_makespan
 from .set_cover import greedy_set_cover
 from .team import RobotSpec, TeamPlan
@@ -41,6 +42,7 @@ class PlannerOptions:
     camera_min_gain_m2: float = 0.1
     centre_bias: float = 0.3          # Lidar CPP: extra cost of a viewpoint hugging a wall (prefers room middles)
     rotation_cost: float = 0.05       # Visual CPP routing: metres charged per radian of turning in place
+    prune: bool = True                # Lidar CPP: drop waypoints the swept footprint of the path makes redundant
     routing: RoutingOptions = field(default_factory=RoutingOptions)
 
 
@@ -62,7 +64,8 @@ def plan_coverage(grid, team: list[RobotSpec], setting: str = "lidar_cpp", obser
     prob = build_problem(grid, team, observed, options.resolution, snap_start)
     rng = np.random.default_rng(seed)
     cells, headings, notes = _viewpoints(prob, setting, options, rng)
-    plans, more = _route_and_assemble(prob, cells, headings, routing, options.rotation_cost)
+    prune = options.lidar_goal if (setting == "lidar_cpp" and options.prune) else None
+    plans, more = _route_and_assemble(prob, cells, headings, routing, options.rotation_cost, prune=prune)
     kind = "lidar" if setting == "lidar_cpp" else "camera"
     return team_plan(prob, plans, kind, setting, t0, notes + more)
 
@@ -116,8 +119,11 @@ def wrap_angle_array(a: np.ndarray) -> np.ndarray:
 
 
 def _route_and_assemble(prob: Problem, cells: np.ndarray, headings: list, routing: RoutingOptions,
-                        rotation_cost: float, objective: str = "makespan"):
-    """Route the points among the robots (min makespan) and build each robot's plan."""
+                        rotation_cost: float, objective: str = "makespan", prune: float | None = None):
+    """Route the points among the robots (min makespan) and build each robot's plan.
+
+    With ``prune`` (a coverage floor), redundant lidar waypoints are dropped and the rest routed again.
+    """
     tables = leg_tables(prob, cells)
     names = [r.name for r in prob.team]
     n = len(cells)
@@ -137,9 +143,21 @@ def _route_and_assemble(prob: Problem, cells: np.ndarray, headings: list, routin
     speeds = np.array([r.speed for r in prob.team])
     sub_costs = costs[:, keep][:, :, keep] + extra if len(keep) else np.zeros((len(names), 0, 0))
     routes = solve_min_makespan(start[:, keep], sub_costs, speeds, routing, objective)
+    by_name = {r.name: [int(keep[j]) for j in route] for r, route in zip(prob.team, routes)}
+    if prune is not None and len(keep):
+        def reroute(points):
+            sub = np.array(points, dtype=np.int64)
+            again = solve_min_makespan(start[:, sub], costs[:, sub][:, :, sub], speeds, routing, objective)
+            return {r.name: [int(sub[j]) for j in route] for r, route in zip(prob.team, again)}
+
+        n_before = len(keep)
+        by_name = prune_lidar_routes(prob, tables, by_name, prune, reroute)
+        n_after = sum(len(r) for r in by_name.values())
+        if n_after < n_before:
+            notes.append(f"{n_before - n_after} of {n_before} lidar viewpoints dropped: the path sweeps them")
     plans = {}
-    for r, route in zip(prob.team, routes):
-        pts = [int(keep[j]) for j in route]
+    for r in prob.team:
+        pts = by_name[r.name]
         plans[r.name] = assemble_plan(prob, r, tables[r.name], pts, [headings[p] for p in pts])
     return plans, notes
 

@@ -172,8 +172,6 @@ def assemble_plan(prob: Problem, robot: RobotSpec, table: LegTable, route: list[
 
     A heading of None means "direction of travel": the direction of the path arriving at the waypoint.
     """
-    g = prob.graph_of(robot)
-    pg = prob.pg
     start_xy = np.array([robot.start.x, robot.start.y])
     pieces = [start_xy[None, :]]
     cur = prob.start_node[robot.name]
@@ -181,9 +179,7 @@ def assemble_plan(prob: Problem, robot: RobotSpec, table: LegTable, route: list[
     last_yaw = robot.start.yaw
     for p, yaw in zip(route, headings):
         node = int(table.point_nodes[p])
-        rc = g.tree_path(table.trees[cur], node) if node != cur else np.stack(g.node_rc([cur]), axis=1)
-        rc = g.smooth(rc)
-        xy = pg.cell_to_world(rc[:, 0], rc[:, 1])
+        xy = leg_xy(prob, robot, table, cur, node)
         pieces.append(xy)
         travel = _arrival_direction(np.concatenate(pieces[-2:]))
         if travel is not None:
@@ -197,6 +193,16 @@ def assemble_plan(prob: Problem, robot: RobotSpec, table: LegTable, route: list[
     path = path[keep]
     length = float(np.linalg.norm(np.diff(path, axis=0), axis=1).sum()) if len(path) > 1 else 0.0
     return RobotPlan(waypoints, path, length, robot.speed)
+
+
+def leg_xy(prob: Problem, robot: RobotSpec, table: LegTable, from_node: int, to_node: int) -> np.ndarray:
+    """World points (K, 2) of the smoothed geodesic leg between two graph nodes (``from_node`` a tree root)."""
+    g = prob.graph_of(robot)
+    if from_node == to_node:
+        rc = np.stack(g.node_rc([from_node]), axis=1)
+    else:
+        rc = g.smooth(g.tree_path(table.trees[from_node], to_node))
+    return prob.pg.cell_to_world(rc[:, 0], rc[:, 1])
 
 
 def _arrival_direction(xy: np.ndarray) -> float | None:

@@ -58,9 +58,11 @@ class TeamPlan:
     """Plans for the whole team plus what they achieve.
 
     ``makespan`` is max_i(length_i / speed_i) in seconds, ``total_length`` the sum of lengths (m),
-    ``coverage`` the fraction of the reachable, not yet observed free cells that the waypoints' sensor
-    footprints (lidar rectangle or camera triangle, line of sight on the map) cover; for an oracle plan
-    the fraction of targets viewed. ``unreachable`` holds (M, 2) world points the plan could not cover:
+    ``coverage`` the fraction of the reachable, not yet observed free cells that the setting's sensor
+    footprint (lidar rectangle or camera triangle, line of sight on the map) covers as the robots follow
+    the plan (at each waypoint's heading, and facing the direction of travel along the path);
+    ``waypoint_coverage`` the same at the waypoints alone; for an oracle plan both are the fraction of
+    targets viewed. ``unreachable`` holds (M, 2) world points the plan could not cover:
     free cells that no robot can reach (or, for the oracle, targets no camera can view from reachable
     space). ``notes`` say in words what could not be done.
     """
@@ -75,6 +77,7 @@ class TeamPlan:
     resolution: float = 0.0
     plan_time: float = 0.0
     notes: list[str] = field(default_factory=list)
+    waypoint_coverage: float = 0.0
 
     @property
     def waypoint_count(self) -> int:
