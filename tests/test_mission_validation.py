@@ -230,3 +230,9 @@ def test_validate_checks_simulated_robot_params(tmp_path, capsys):
     err = capsys.readouterr().err
     assert f"m.yaml:{line_of(p, 'fall_hazard')}:" in err and "'params'" in err
     assert "Did you mean 'fall_hazard' -> 'fall_hazard_per_m'?" in err and "Traceback" not in err
+
+
+def test_wall_clock_refused_for_simulated_robots(tmp_path):
+    p = write(tmp_path, BASE + "run: {clock: wall}\n")
+    e = one(p)
+    assert e.key == "run.clock" and e.location.line == line_of(p, "clock: wall") and "simulated time" in str(e)

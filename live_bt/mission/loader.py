@@ -299,6 +299,12 @@ def load_mission(name_or_path: str | os.PathLike, overrides: dict[str, str] | No
     if "tree" in data:
         tree = _load_tree(data, problems)
     _check_section_params(live, server, data, problems)
+    if run.get("clock") == "wall":
+        for robot in team:
+            if robot.plugin == "sim":
+                problems.add(f"robot '{robot.name}' uses the simulator, which steps on simulated time: use "
+                             "clock: sim, or a hardware plugin", data["run"].loc_of("clock"), "run.clock")
+                break
     mission = Mission(name=top.get("name") or path.stem, path=path, description=top.get("description") or "",
                       world_path=world_path, team=team, setting=planner.get("setting", ""), live=live,
                       server=server, run=run, tree=tree, files=files)
