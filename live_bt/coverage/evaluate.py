@@ -11,7 +11,7 @@ import numpy as np
 from ..geometry import Pose2D
 from .problem import Problem
 from .team import RobotPlan, TeamPlan
-from .viewpoints import footprint_cells, fov_of
+from .viewpoints import footprints, fov_of
 
 SWEEP_STEP = 0.5  # m between poses sampled along a path
 
@@ -46,8 +46,8 @@ def covered_mask(prob: Problem, plans: dict[str, RobotPlan], kind: str, sweep: b
     robots = {r.name: r for r in prob.team}
     for name, plan in plans.items():
         poses = list(plan.waypoints) + (sweep_poses(plan.path) if sweep else [])
-        for pose in poses:
-            out[footprint_cells(prob.pg, fov_of(kind, pose, robots[name]))] = True
+        for cells in footprints(prob.pg, [fov_of(kind, pose, robots[name]) for pose in poses]):
+            out[cells] = True
     return out.reshape(prob.pg.shape)
 
 

@@ -161,3 +161,82 @@ def visible_sector_cells(blocked: np.ndarray, sensors_rc: np.ndarray, headings: 
     out, counts = _sector_kernel(np.ascontiguousarray(blocked, dtype=np.bool_), sensors, heads, half,
                                  float(depth_cells), n_rays)
     return [out[i, : counts[i]].copy() for i in range(len(counts))]
+
+
+@numba.njit(cache=True)
+def _polygon_kernel(blocked, sensors, polys, n_rays):
+    """Cells whose centre lies in each convex polygon (CCW, in (col, row) cell units) and in sight of its sensor."""
+    h, w = blocked.shape
+    n = sensors.shape[0]
+    k_count = polys.shape[1]
+    reach = 0.0
+    for s in range(n):
+        for k in range(k_count):
+            d = math.hypot(polys[s, k, 0] - sensors[s, 1], polys[s, k, 1] - sensors[s, 0])
+            reach = max(reach, d)
+    cap = int(math.pi * (reach + 2.0) ** 2) + 16
+    out = np.empty((n, cap), dtype=np.int32)
+    counts = np.zeros(n, dtype=np.int64)
+    stamp = np.full(h * w, -1, dtype=np.int64)
+    nx = np.empty(k_count)
+    ny = np.empty(k_count)
+    off = np.empty(k_count)
+    for s in range(n):
+        y0 = sensors[s, 0]
+        x0 = sensors[s, 1]
+        for k in range(k_count):  # inside <=> nx*x + ny*y <= off for every edge (outward normals)
+            ax, ay = polys[s, k, 0], polys[s, k, 1]
+            bx, by = polys[s, (k + 1) % k_count, 0], polys[s, (k + 1) % k_count, 1]
+            nx[k] = by - ay
+            ny[k] = -(bx - ax)
+            off[k] = nx[k] * ax + ny[k] * ay
+        m = 0
+        for a in range(n_rays):
+            th = 2.0 * math.pi * a / n_rays
+            dx = math.cos(th)
+            dy = math.sin(th)
+            t_max = 1e18
+            for k in range(k_count):
+                den = nx[k] * dx + ny[k] * dy
+                if den > 1e-12:
+                    t_max = min(t_max, (off[k] - nx[k] * x0 - ny[k] * y0) / den)
+            if t_max <= 0.0 or t_max > 1e17:
+                continue
+            steps = int((t_max + 1.0) * 2.0) + 1
+            for i in range(steps + 1):
+                xx = x0 + dx * 0.5 * i
+                yy = y0 + dy * 0.5 * i
+                ci = int(math.floor(xx))
+                ri = int(math.floor(yy))
+                if ri < 0 or ri >= h or ci < 0 or ci >= w or blocked[ri, ci]:
+                    break
+                idx = ri * w + ci
+                if stamp[idx] == s:
+                    continue
+                cx = ci + 0.5
+                cy = ri + 0.5
+                inside = True
+                for k in range(k_count):
+                    if nx[k] * cx + ny[k] * cy > off[k] + 1e-9:
+                        inside = False
+                        break
+                if inside:
+                    stamp[idx] = s
+                    if m < cap:
+                        out[s, m] = idx
+                        m += 1
+        counts[s] = m
+    return out, counts
+
+
+def polygon_cells(blocked: np.ndarray, sensors_rc: np.ndarray, polygons_xy_cells: np.ndarray) -> list[np.ndarray]:
+    """Flat indices of the cells whose centres are inside each convex CCW polygon (N, K, 2 as (col, row)
+    cell coordinates) and in line of sight of its sensor (N, 2 as (row, col))."""
+    sensors = np.ascontiguousarray(np.asarray(sensors_rc, dtype=np.float64).reshape(-1, 2))
+    polys = np.ascontiguousarray(np.asarray(polygons_xy_cells, dtype=np.float64))
+    if len(sensors) == 0:
+        return []
+    reach = float(np.max(np.hypot(polys[..., 0] - sensors[:, None, 1], polys[..., 1] - sensors[:, None, 0])))
+    n_rays = max(16, int(math.ceil(2.0 * math.pi * (reach + 1.0) * 1.5)))
+    out, counts = _polygon_kernel(np.ascontiguousarray(blocked, dtype=np.bool_), sensors, polys, n_rays)
+    return [out[i, : counts[i]].copy() for i in range(len(sensors))]

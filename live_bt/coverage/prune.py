@@ -14,7 +14,7 @@ import numpy as np
 from .evaluate import sweep_poses
 from .problem import LegTable, Problem, leg_xy
 from .team import RobotSpec
-from .viewpoints import footprint_cells, fov_of
+from .viewpoints import footprints, fov_of
 
 
 class _Sweeper:
@@ -42,8 +42,9 @@ class _Sweeper:
             if a is None:
                 xy = np.concatenate([[[robot.start.x, robot.start.y]], xy])
             sets = []
-            for pose in sweep_poses(xy, self.step):
-                cells = self.tindex[footprint_cells(self.prob.pg, fov_of("lidar", pose, robot))]
+            fovs = [fov_of("lidar", pose, robot) for pose in sweep_poses(xy, self.step)]
+            for cells in footprints(self.prob.pg, fovs):
+                cells = self.tindex[cells]
                 sets.append(cells[cells >= 0])
             self.cache[key] = sets
         return self.cache[key]

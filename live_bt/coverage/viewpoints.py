@@ -12,7 +12,7 @@ from scipy import ndimage
 from ..fov import FoV, camera_triangle, lidar_rectangle
 from ..geometry import Pose2D
 from .grid import PlanningGrid
-from .los import visible_cells, visible_sector_cells
+from .los import polygon_cells, visible_cells, visible_sector_cells
 
 
 def sample_positions(region: np.ndarray, spacing_cells: float, rng: np.random.Generator,
@@ -76,11 +76,29 @@ def fov_of(kind: str, pose: Pose2D, robot) -> FoV:
 
 def footprint_cells(pg: PlanningGrid, fov: FoV) -> np.ndarray:
     """Flat indices of the cells whose centres lie in ``fov`` and in line of sight of its origin."""
-    rows, cols = pg.world_to_cell(np.array([fov.origin]))
-    if not pg.in_bounds(rows, cols)[0]:
-        return np.zeros(0, dtype=np.int64)
+    return footprints(pg, [fov])[0]
+
+
+def footprints(pg: PlanningGrid, fovs: list[FoV]) -> list[np.ndarray]:
+    """footprint_cells for many FoVs at once (one kernel call per polygon size)."""
+    out: list[np.ndarray] = [np.zeros(0, dtype=np.int32)] * len(fovs)
     res = pg.resolution
-    sensor = np.array([[(fov.origin[1] - pg.origin[1]) / res, (fov.origin[0] - pg.origin[0]) / res]])
-    vis = visible_cells(pg.blocked, sensor, fov.max_range / pg.resolution)[0]
-    r, c = np.divmod(vis, pg.shape[1])
-    return vis[fov.contains(pg.cell_to_world(r, c))]
+    by_k: dict[int, list[int]] = {}
+    for i, f in enumerate(fovs):
+        rows, cols = pg.world_to_cell(np.array([f.origin]))
+        if pg.in_bounds(rows, cols)[0]:
+            by_k.setdefault(len(f.polygon), []).append(i)
+    for idx in by_k.values():
+        sensors = np.array([[(fovs[i].origin[1] - pg.origin[1]) / res, (fovs[i].origin[0] - pg.origin[0]) / res]
+                            for i in idx])
+        polys = np.stack([(_ccw(fovs[i].polygon) - np.array(pg.origin)) / res for i in idx])
+        for i, cells in zip(idx, polygon_cells(pg.blocked, sensors, polys)):
+            out[i] = cells
+    return out
+
+
+def _ccw(poly: np.ndarray) -> np.ndarray:
+    """The polygon's vertices in counter-clockwise order."""
+    x, y = poly[:, 0], poly[:, 1]
+    area = 0.5 * float(np.sum(x * np.roll(y, -1) - np.roll(x, -1) * y))
+    return poly if area >= 0 else poly[::-1]
