@@ -1,7 +1,14 @@
 """Global planning for the team: Lidar CPP, Heuristic Visual CPP, replanning, the oracle and a baseline.
 
-Entry points: ``plan_coverage``, ``replan_coverage``, ``oracle_plan``, ``baseline_plan``; the team is a
-list of ``RobotSpec`` and every planner returns a ``TeamPlan`` of per-robot ``RobotPlan``s.
+Entry points (the team is a list of ``RobotSpec``; each returns a ``TeamPlan`` of per-robot ``RobotPlan``s):
+- ``plan_coverage(grid, team, "lidar_cpp" | "visual_cpp", observed=None, seed=0, time_limit=None)``
+- ``replan_coverage(grid, team, {name: current pose}, setting, observed, seed)``: any subset of the team,
+  from its current poses, over what is not yet observed (robot failure, server request)
+- ``oracle_plan(grid, team, targets, objective="total")``: shortest plan whose cameras view every target
+- ``baseline_plan(grid, team, setting)``: lattice viewpoints, nearest-neighbour order, even split
+Modules: team (types), grid (planning grid), geodesic (distances, paths), los (line-of-sight kernels),
+viewpoints (candidates, coverage sets, footprints), set_cover, routing (OR-Tools), prune, evaluate,
+planner, oracle, baseline.
 """
 
 from .baseline import baseline_plan

@@ -1,22 +1,27 @@
 """Multi-robot coverage plans: Lidar CPP and Heuristic Visual CPP, and replanning from current poses.
 
 1. Sample candidate viewpoints on reachable free space (jittered lattice, gaps filled).
-2. Coverage sets with line of sight: the lidar footprint disc, or the camera triangle at several headings.
-3. Weighted greedy set cover of the reachable, not yet observed free cells.
+2. Coverage sets with line of sight: the lidar footprint disc (inscribed in the costmap rectangle, so
+   any heading will do), or the camera triangle at several headings (Visual CPP: the camera's heading is
+   part of the waypoint, and the headings chosen at a place sweep the room).
+3. Weighted greedy set cover of the reachable, not yet observed free cells (Lidar CPP prefers viewpoints
+   away from walls: through the middle of rooms).
 4. Split and order the chosen viewpoints among the robots, minimising max_i(length_i / speed_i), with
    OR-Tools on geodesic distances of each robot's inflated map; then the connecting collision-free paths.
+5. Lidar CPP only: drop viewpoints whose footprint the sweep along the path already gives, and reroute.
+Lidar waypoints face the direction of travel.
 """
 
 from __future__ import annotations
 
 import math
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
 from ..errors import InputError
-from ..geometry import Pose2D, wrap_angle
+from ..geometry import Pose2D
 from .evaluate import team_plan
 from .problem import Problem, assemble_plan, build_problem, leg_tables
 from .prune import prune_lidar_routes
@@ -60,7 +65,7 @@ def plan_coverage(grid, team: list[RobotSpec], setting: str = "lidar_cpp", obser
     if setting not in SETTINGS:
         raise InputError(f"unknown coverage setting {setting!r}; valid: {list(SETTINGS)}", "setting")
     options = options or PlannerOptions()
-    routing = options.routing if time_limit is None else RoutingOptions(time_limit, options.routing.guided)
+    routing = options.routing if time_limit is None else replace(options.routing, time_limit=time_limit)
     prob = build_problem(grid, team, observed, options.resolution, snap_start)
     rng = np.random.default_rng(seed)
     cells, headings, notes = _viewpoints(prob, setting, options, rng)
@@ -162,4 +167,4 @@ def _route_and_assemble(prob: Problem, cells: np.ndarray, headings: list, routin
     return plans, notes
 
 
-__all__ = ["PlannerOptions", "plan_coverage", "replan_coverage", "SETTINGS", "wrap_angle"]
+__all__ = ["PlannerOptions", "plan_coverage", "replan_coverage", "SETTINGS"]
