@@ -221,3 +221,23 @@ def test_pruning_drops_viewpoints_the_path_already_sweeps():
     assert pruned.coverage >= 0.99
     # without the sweep the waypoints alone no longer cover it all: the path does the work
     assert pruned.waypoint_coverage < pruned.coverage
+
+
+def test_failed_robots_unfinished_work_moves_to_the_survivor(lidar_plan):
+    from live_bt.coverage.evaluate import covered_mask
+    from live_bt.coverage.problem import build_problem
+    from live_bt.coverage.team import RobotPlan
+
+    grid = two_rooms()
+    robots = team()
+    prob = build_problem(grid, robots)
+    a1, hsr = lidar_plan.plans["a1"], lidar_plan.plans["hsr"]
+    done_a1 = RobotPlan(a1.waypoints[:1], a1.path[:2], 0.0)          # a1 fails after its first waypoint
+    seen = covered_mask(prob, {"a1": done_a1, "hsr": hsr}, "lidar", sweep=False)
+    left_of_a1 = covered_mask(prob, {"a1": a1}, "lidar", sweep=False) & ~seen & prob.target
+    assert left_of_a1.sum() > 50                                      # a1 really left work undone
+    last = hsr.waypoints[-1]
+    plan = replan_coverage(grid, robots, {"hsr": last}, "lidar_cpp", observed=seen)
+    assert set(plan.plans) == {"hsr"}
+    now = covered_mask(prob, plan.plans, "lidar")
+    assert (now & left_of_a1).sum() >= 0.99 * left_of_a1.sum()
