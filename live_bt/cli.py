@@ -139,6 +139,8 @@ def cmd_schema(args) -> int:
 def cmd_docs(args) -> int:
     from .mission.docs import update_file
 
+    if not Path(args.file).is_file():
+        raise LiveBtError(f"{args.file} not found: run from the project root or pass --file PATH")
     changed = update_file(Path(args.file), check=args.check)
     if args.check and changed:
         print(f"{args.file} is out of date: run `live-bt docs`", file=sys.stderr)
