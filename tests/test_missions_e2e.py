@@ -116,7 +116,7 @@ def test_status_view_lines_and_terminal_frames():
     from live_bt.mission.status_view import StatusView
 
     snap = {"mission": "live", "t": 12.5, "found": 1, "total": 2, "entropy": 1234.5,
-            "events": [(3.0, "a1: priority waypoint for region R1")],
+            "events": [(2.0, "a1: priority waypoint for region R1"), (3.0, "hsr: reported failure: bumped")],
             "robots": [{"robot": "a1", "state": "inspecting", "node": "InspectRegion", "path_length": 4.25,
                         "waypoint": 3, "waypoints": 21, "priority": 1, "regions": 2, "recoveries": 0,
                         "failure": None}]}
@@ -125,7 +125,7 @@ def test_status_view_lines_and_terminal_frames():
     view.update(snap)
     view.update(dict(snap, t=20.0))                  # within the line period: no second status line
     lines = plain.getvalue().splitlines()
-    assert lines[0] == "[    3.0s] a1: priority waypoint for region R1"
+    assert lines[0] == "[    3.0s] hsr: reported failure: bumped"          # routine region events left out
     assert lines[1].startswith("[   12.5s] targets 1/2  entropy 1234") and "a1: inspecting 4.2 m" in lines[1]
     assert len(lines) == 2 and "\x1b" not in plain.getvalue()
     term = io.StringIO()
@@ -133,8 +133,8 @@ def test_status_view_lines_and_terminal_frames():
     tty.update(snap)
     tty.update(dict(snap, t=13.0))
     out = term.getvalue()
-    assert "InspectRegion" in out and "3/21" in out and "targets found 1/2" in out
-    assert "\x1b[4F" in out                          # the second frame redraws over the first (4 lines)
+    assert "InspectRegion" in out and "3/21" in out and "targets found 1/2" in out and "region R1" in out
+    assert "\x1b[5F" in out                          # the second frame redraws over the first (5 lines)
 
 
 def test_same_mission_on_another_plugin_with_an_override():

@@ -10,6 +10,13 @@ import sys
 import time
 from typing import Any, TextIO
 
+MINOR = ("region", "priority waypoint")
+
+
+def minor(text: str) -> bool:
+    """Routine LIVE events (regions visited), shown on a terminal but not as progress lines."""
+    return any(word in text for word in MINOR)
+
 
 class StatusView:
     """``update(snapshot)`` with the runner's status snapshot; ``close()`` leaves the last frame on screen."""
@@ -36,7 +43,8 @@ class StatusView:
                 self._draw(snap)
             return
         for t, text in events[self._events_seen:]:
-            self.stream.write(f"[{t:7.1f}s] {text}\n")
+            if not minor(text):
+                self.stream.write(f"[{t:7.1f}s] {text}\n")
         self._events_seen = len(events)
         if force or snap["t"] - self._last_line_t >= self.line_period:
             self._last_line_t = snap["t"]
