@@ -271,6 +271,9 @@ def test_failure_mode_rules():
     r = fm.classify_failure(targets, ["a"], fails, visibility=vis, reallocated=True)
     assert r["failure_mode"] == fm.OBJECT_DETECTION_FAILURE
     assert fm.classify_failure(targets, ["a"], fails, reallocated=True)["failure_mode"] == fm.HSR_NAVIGATION_FAILURE
+    # ... and when the survivors finished the replanned coverage and still missed it, on the path
+    assert fm.classify_failure(targets, ["a"], fails, reallocated=True,
+                               coverage_complete=True)["failure_mode"] == fm.PATH_FAILURE
     # a success stays a success even if a robot failed (the other one found everything)
     assert fm.classify_failure(targets, ["a", "b"], fails)["success"]
     # other terminal reasons by robot kind

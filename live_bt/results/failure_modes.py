@@ -11,7 +11,11 @@
 
 Precedence, following how the paper's trials ended: a robot failure that left its work undone ends
 the trial and is its mode. With ``reallocated`` (the survivors took the failed robot's work over) a
-miss is blamed first on detection, then on the robot failure, then on the path.
+miss is blamed first on detection; then, if the survivors finished the replanned coverage
+(``coverage_complete``), on the path, else on the robot failure.
+
+Terminal failures other than bumped / fell (stuck, unreachable, timeout, comms lost) are counted by
+robot kind: a legged robot's as A1 Locomotion Failure, any other's as HSR Navigation Failure.
 """
 
 from __future__ import annotations
@@ -61,7 +65,7 @@ def seen_undetected(visibility: Any, missed: Iterable[str]) -> set[str]:
 
 
 def classify_failure(targets: Iterable[str], found: Iterable[str], robot_failures: Iterable[Any] = (),
-                     visibility: Any = None, reallocated: bool = False) -> dict:
+                     visibility: Any = None, reallocated: bool = False, coverage_complete: bool = False) -> dict:
     """Decide a trial's outcome.
 
     ``robot_failures``: records with ``robot``, ``reason``, ``t`` and optionally ``kind`` (mappings or
@@ -82,7 +86,7 @@ def classify_failure(targets: Iterable[str], found: Iterable[str], robot_failure
         out["failure_mode"] = modes[0]
     elif undetected:
         out["failure_mode"] = OBJECT_DETECTION_FAILURE
-    elif modes:
+    elif modes and not coverage_complete:
         out["failure_mode"] = modes[0]
     else:
         out["failure_mode"] = PATH_FAILURE

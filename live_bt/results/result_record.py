@@ -43,7 +43,8 @@ def build_result(*, setting: str, seed: int, world: Any, initial_condition: int,
     if visibility is None and truth is not None:
         visibility = visibility_from_truth(truth)
     found_map = server.found_targets() if server is not None else _first_detections(run_log, targets)
-    outcome = classify_failure(targets, found_map, robot_failures, visibility, reallocated=realloc)
+    outcome = classify_failure(targets, found_map, robot_failures, visibility, reallocated=realloc,
+                               coverage_complete=end_reason == "coverage_complete")
 
     robots = {}
     names = list(getattr(server, "robots", {}) or run_log.robots)
