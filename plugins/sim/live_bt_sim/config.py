@@ -82,7 +82,7 @@ class NavParams:
 
     resolution: float = 0.1          # m per cell
     inflation_margin: float = 0.03   # m added to the footprint radius for the hard inflation
-    soft_margin: float = 0.5         # m of soft (cost) inflation beyond it (move_base-like)
+    soft_margin: float = 0.35        # m of soft (cost) inflation beyond it (move_base-like; calibrated, see README)
     soft_weight: float = 2.0
     goal_timeout: float = 0.0        # s; 0 = automatic (30 s + 4 x path length / max speed)
 
