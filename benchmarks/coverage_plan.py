@@ -2,9 +2,9 @@
 
 For the shipped apartment (3 initial conditions), AHG_Apartment (../shared/data/amrl_maps, rasterized at
 0.05 m; start at its first navigation node) and the Nav2 depot occupancy map: total length, makespan,
-coverage of reachable free cells by the setting's footprint, waypoints and plan time (median of --reps
-runs: CPU time of this single-threaded process, i.e. one core, and wall time, which a loaded machine
-inflates). The team is the shipped missions' A1 + HSR.
+coverage of reachable free cells by the setting's footprint along the plan (and at the waypoints
+alone: "at wps"), waypoints and plan time (median of --reps runs: CPU time of this single-threaded
+process, i.e. one core, and wall time, which a loaded machine inflates). The team is the shipped missions' A1 + HSR.
 Goals (issue 5): apartment Lidar CPP >= 99 %, Visual CPP >= 95 %, plan time <= 5 s each.
 Usage: python benchmarks/coverage_plan.py [--data DIR] [--reps 3] [--maps apartment,ahg,depot]
 """
@@ -89,7 +89,7 @@ def main() -> None:
         print(f"(no {args.data}: apartment only)")
     plan_coverage(*next(cases(args.data, {"apartment"}))[1:], "lidar_cpp")  # warm the numba cache
     print(f"{'map':16s} {'setting':10s} {'planner':8s} {'total m':>8s} {'makespan s':>10s} {'coverage':>8s} "
-          f"{'wps':>4s} {'cpu s':>6s} {'wall s':>6s}  per robot (m)")
+          f"{'at wps':>7s} {'wps':>4s} {'cpu s':>6s} {'wall s':>6s}  per robot (m)")
     apt_times = {"lidar_cpp": [], "visual_cpp": []}
     for name, grid, team in cases(args.data, which):
         for setting in ("lidar_cpp", "visual_cpp"):
@@ -98,7 +98,8 @@ def main() -> None:
                 plan, t, wall = run(planner, grid, team, setting, reps)
                 per = ", ".join(f"{n} {p.length:.1f}" for n, p in plan.plans.items())
                 print(f"{name:16s} {setting:10s} {label:8s} {plan.total_length:8.1f} {plan.makespan:10.1f} "
-                      f"{100 * plan.coverage:7.2f}% {plan.waypoint_count:4d} {t:6.2f} {wall:6.2f}  {per}", flush=True)
+                      f"{100 * plan.coverage:7.2f}% {100 * plan.waypoint_coverage:6.2f}% {plan.waypoint_count:4d} "
+                      f"{t:6.2f} {wall:6.2f}  {per}", flush=True)
                 if label == "ours" and name.startswith("apartment"):
                     apt_times[setting].append(t)
     if apt_times["lidar_cpp"]:
