@@ -43,18 +43,28 @@ class Problem:
             out |= m
         return out
 
-    def viewpoint_region(self, band: float = 0.5) -> np.ndarray:
+    def viewpoint_region(self, band: float = 0.5, margin: float = 0.15) -> np.ndarray:
         """Where to put viewpoints: cells every robot reaches, plus cells only some reach that lie more than
         ``band`` m from those (a room only the small robot fits in, a robot shut in alone), but not the thin
-        strip along walls that only the slimmest robot fits, which would load all the work on it."""
+        strip along walls that only the slimmest robot fits, which would load all the work on it. Within
+        that, cells with ``margin`` m of clearance to spare for the widest robot, except in places too
+        narrow to have any (a stop grazing a wall is where drift turns into a bump)."""
+        pg = self.pg
         union = self.reachable_any()
-        common = np.ones(self.pg.shape, dtype=bool)
+        common = np.ones(pg.shape, dtype=bool)
         for m in self.reach.values():
             common &= m
-        if not common.any():
-            return union
-        near = ndimage.distance_transform_edt(~common) * self.pg.resolution <= band
-        return common | (union & ~near)
+        if common.any():
+            near = ndimage.distance_transform_edt(~common) * pg.resolution <= band
+            region = common | (union & ~near)
+        else:
+            region = union
+        widest = max(r.footprint_radius for r in self.team)
+        roomy = region & pg.inflated_free(widest + margin)
+        if not roomy.any():
+            return region
+        near_roomy = ndimage.distance_transform_edt(~roomy) * pg.resolution <= band
+        return roomy | (region & ~near_roomy)
 
 
 def _key(radius: float) -> float:
