@@ -31,24 +31,27 @@ class GeodesicGraph:
         self.node_of[rows, cols] = np.arange(len(rows))
         self.rows, self.cols = rows, cols
         self.n = len(rows)
-        src, dst, wt = [], [], []
-        m = self.mask
-        for dr, dc in ((0, 1), (1, 0), (1, 1), (1, -1)):
-            r0, c0 = np.nonzero(_shifted_pair(m, dr, dc))
-            r0, c0 = r0 + max(0, -dr), c0 + max(0, -dc)
-            if dr and dc:  # a diagonal step needs both orthogonal neighbours free (no corner cutting)
-                ok = m[r0 + dr, c0] & m[r0, c0 + dc]
-                r0, c0 = r0[ok], c0[ok]
-            u, v = self.node_of[r0, c0], self.node_of[r0 + dr, c0 + dc]
-            step = self.resolution * (math.sqrt(2.0) if dr and dc else 1.0)
-            src += [u, v]
-            dst += [v, u]
-            wt += [np.full(2 * len(u), step)]
-        src = np.concatenate(src)
-        dst = np.concatenate(dst)
-        wt = np.concatenate(wt)
-        self._coo = (src, dst, wt)
+        self._edges = None
         self._labels = None
+
+    def edges(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(source, target, length m) of every directed edge, built on first use (the oracle's Dijkstra)."""
+        if self._edges is None:
+            src, dst, wt = [], [], []
+            m = self.mask
+            for dr, dc in ((0, 1), (1, 0), (1, 1), (1, -1)):
+                r0, c0 = np.nonzero(_shifted_pair(m, dr, dc))
+                r0, c0 = r0 + max(0, -dr), c0 + max(0, -dc)
+                if dr and dc:  # a diagonal step needs both orthogonal neighbours free (no corner cutting)
+                    ok = m[r0 + dr, c0] & m[r0, c0 + dc]
+                    r0, c0 = r0[ok], c0[ok]
+                u, v = self.node_of[r0, c0], self.node_of[r0 + dr, c0 + dc]
+                step = self.resolution * (math.sqrt(2.0) if dr and dc else 1.0)
+                src += [u, v]
+                dst += [v, u]
+                wt += [np.full(2 * len(u), step)]
+            self._edges = (np.concatenate(src), np.concatenate(dst), np.concatenate(wt))
+        return self._edges
 
     def components(self) -> np.ndarray:
         """Connected-component label of every node."""
@@ -93,20 +96,21 @@ class GeodesicGraph:
         pot = np.asarray(potentials, dtype=float)
         ok = np.isfinite(pot)
         nodes, pot = nodes[ok], pot[ok]
-        src, dst, wt = self._coo
+        src, dst, wt = self.edges()
         vs = np.full(len(nodes), self.n, dtype=np.int64)
         aug = csr_matrix((np.concatenate([wt, pot + 1e-9]), (np.concatenate([src, vs]), np.concatenate([dst, nodes]))),
                          shape=(self.n + 1, self.n + 1))
         d, p = dijkstra(aug, directed=True, indices=self.n, return_predecessors=True)
         return d[: self.n], p[: self.n]
 
-    def path_nodes(self, pred_row: np.ndarray, target: int, stop: int | None = None) -> list[int]:
-        """Nodes from the tree's root (or ``stop``) to ``target`` following a predecessor row."""
+    def path_nodes(self, pred_row: np.ndarray, target: int) -> list[int]:
+        """Nodes from the tree's root to ``target`` following a node predecessor row (the virtual source of
+        ``distances_from_potential`` left out)."""
         out = [int(target)]
         cur = int(target)
         while True:
             nxt = int(pred_row[cur])
-            if nxt < 0 or nxt == stop:
+            if nxt < 0:
                 break
             out.append(nxt)
             cur = nxt
