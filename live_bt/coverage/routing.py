@@ -4,11 +4,13 @@ Two ways, both on OR-Tools routing:
 - ``vrp``: one vehicle per robot, rooted at its start, open routes (every route ends at a free dummy node),
   arc cost = travel time on that robot's geodesic distances, and a time dimension whose global span (the
   makespan) carries a large coefficient. Nodes a robot cannot reach are removed from its vehicle.
-- ``split`` (route first, cluster second; default for one or two robots that can reach every node): an
-  OR-Tools tour through all nodes, cut into one contiguous stretch per robot so that the slowest
-  finishing time is least (exhaustive over cut points, assignments and directions), then each robot's
-  open route re-optimised from its start by OR-Tools. Local search on the span objective is slow;
-  on sums it converges in a fraction of a second, so this is fast and deterministic.
+- ``split`` (route first, cluster second; the default for one or two robots): an OR-Tools tour through
+  the nodes every robot reaches, cut into one contiguous stretch per robot so that the slowest finishing
+  time is least (exhaustive over cut points, assignments and directions); nodes only one robot reaches
+  join its stretch; each robot's open route is re-optimised from its start by OR-Tools, then single
+  nodes move from the slower robot to the faster while the makespan falls. OR-Tools' local search on
+  the span objective is slow (seconds for 100 nodes); on sums it converges in a fraction of a second,
+  so this is fast and deterministic. It is within about 5 % of ``vrp`` run for many seconds.
 """
 
 from __future__ import annotations
