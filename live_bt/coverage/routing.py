@@ -10,7 +10,7 @@ Two ways, both on OR-Tools routing:
   join its stretch; each robot's open route is re-optimised from its start by OR-Tools, then single
   nodes move from the slower robot to the faster while the makespan falls. OR-Tools' local search on
   the span objective is slow (seconds for 100 nodes); on sums it converges in a fraction of a second,
-  so this is fast and deterministic. It is within about 5 % of ``vrp`` run for many seconds.
+  so this is fast and deterministic; on the apartment it is within 7 % of ``vrp`` run for 8 s, or better.
 """
 
 from __future__ import annotations
