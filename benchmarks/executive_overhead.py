@@ -85,6 +85,27 @@ def hand_built(robot, server, wpm, waypoints):
                                                    py_trees.behaviours.Success("ReportFailure")])
 
 
+def hand_built_same_nodes(ctx):
+    """The shipped tree assembled by hand in Python from the same node classes (no YAML, no runtime)."""
+    from live_bt.bt.actions import BackUp, ReportFailure, RequestReplan, Wait
+    from live_bt.bt.coverage_nodes import FollowCoverage, InspectRegion, Preempt
+    from live_bt.bt.decorators import MissionTimeout
+    from live_bt.bt.recovery import Recovery, RoundRobin
+
+    S, Sel = py_trees.composites.Sequence, py_trees.composites.Selector
+    inspect = S("Inspection", memory=False, children=[
+        _Cond("RegionAvailable", lambda: ctx.waypoints.has_priority),
+        MissionTimeout("Timeout", InspectRegion("InspectRegion", ctx), 90.0, ctx.clock)])
+    preempt = Preempt("InspectOrCover", [inspect, FollowCoverage("FollowCoverage", ctx)])
+    recoveries = RoundRobin("Recoveries", [BackUp("BackUp", ctx, 0.3), Wait("Wait", ctx, 2.0),
+                                           RequestReplan("RequestReplan", ctx, False)])
+    search = S("Search", memory=False, children=[
+        _Cond("RobotHealthy", lambda: not ctx.failed and ctx.robot.healthy()),
+        Recovery("RecoverNavigation", 3, [preempt, recoveries], ctx)])
+    return Sel("Mission", memory=False, children=[_Cond("AllTargetsFound", ctx.server.done), search,
+                                                   ReportFailure("ReportFailure", ctx, None)])
+
+
 def setup():
     clock = SimClock()
     robot = FakeRobot("r1", clock, auto=False)          # goals stay running: the steady state of a mission
@@ -105,15 +126,17 @@ def per_tick(fns, ticks=TICKS) -> list[float]:
     return [statistics.median(r) for r in runs]
 
 
-def overhead() -> tuple[float, float]:
+def overhead() -> tuple[float, float, float]:
+    """Per-robot tick: YAML tree through the runtime; same nodes assembled by hand; stock py_trees leaves."""
     mission = load_mission("live", load_world=False)
     clock, robot, server = setup()
     ctx = RobotContext("r1", robot, clock, WaypointManager(20.0), server)
     rt = RobotRuntime("r1", robot, ctx, build_tree(mission.tree, ctx), server, _NullLog())
     clock2, robot2, server2 = setup()
-    root = hand_built(robot2, server2, WaypointManager(20.0), server2.plans["r1"].waypoints)
-    exe, hand = per_tick([lambda: rt.tick(0.0), root.tick_once])
-    return exe, hand
+    same = hand_built_same_nodes(RobotContext("r1", robot2, clock2, WaypointManager(20.0), server2))
+    clock3, robot3, server3 = setup()
+    stock = hand_built(robot3, server3, WaypointManager(20.0), server3.plans["r1"].waypoints)
+    return tuple(per_tick([lambda: rt.tick(0.0), same.tick_once, stock.tick_once]))
 
 
 def mission_team_tick(sim_seconds: float = 60.0) -> dict[str, float]:
@@ -146,11 +169,13 @@ def mission_team_tick(sim_seconds: float = 60.0) -> dict[str, float]:
 
 
 def main() -> None:
-    exe, hand = overhead()
-    ratio = exe / hand - 1.0
-    print(f"per-robot tick, shipped tree built from YAML + runtime bookkeeping: {exe * 1e6:.1f} us (median)")
-    print(f"per-robot tick, equivalent hand-built py_trees tree:               {hand * 1e6:.1f} us (median)")
-    print(f"executive overhead over hand-built: {ratio * 100:+.1f} % (goal <= +20 %)")
+    exe, same, stock = overhead()
+    ratio = exe / same - 1.0
+    print(f"per-robot tick, shipped tree built from YAML, ticked through the runtime: {exe * 1e6:.1f} us (median)")
+    print(f"per-robot tick, the same nodes assembled by hand, ticked directly:       {same * 1e6:.1f} us (median)")
+    print(f"per-robot tick, same shape with stock py_trees composites and leaves:    {stock * 1e6:.1f} us (median)")
+    print(f"executive overhead over the hand-built tree: {ratio * 100:+.1f} % (goal <= +20 %); "
+          f"over the stock py_trees tree: {(exe / stock - 1) * 100:+.1f} %")
     m = mission_team_tick()
     print(f"live mission in simulation, {m['robots']} robots, medians over 60 s of mission time:")
     print(f"  team tick (every robot's tree + bookkeeping): {m['team_tick'] * 1e3:.3f} ms (goal < 0.5 ms)")
