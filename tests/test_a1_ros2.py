@@ -101,6 +101,11 @@ def ros_rig():
             if until is not None and until():
                 return
 
+    # one-shot messages (fall flag, detections) are lost unless discovery has matched every topic first
+    pubs = (base.odom_pub, base.fall_pub, base.scan_pub, base.det_pub)
+    deadline = time.monotonic() + 20.0
+    while min(p.get_subscription_count() for p in pubs) < 1 and time.monotonic() < deadline:
+        run(0.1)
     yield robot, base, run
     robot.close()
     base.close()
@@ -164,10 +169,11 @@ def test_scans_and_detections_from_the_robots_own_topics(ros_rig):
     bad = laserscan_msg(scan)
     bad.angle_increment = float("nan")
     base.scan_pub.publish(bad)
-    run(2.0, until=lambda: robot.scan() is not None and robot.adapter.counters()["malformed"] >= 1)
+    dets = []
+    run(10.0, until=lambda: (dets.extend(robot.detections()) or True) and len(dets) >= 1
+        and robot.scan() is not None and robot.adapter.counters()["malformed"] >= 1)
     got = robot.scan()
     assert got is not None and len(got.ranges) == 201 and got.ranges[0] == pytest.approx(1.0)
-    dets = robot.detections()
     assert [(d.target, d.x, d.y, d.robot) for d in dets] == [("suitcase_a", 3.0, 4.0, "a1")]
     assert robot.detections() == [], "each detection is handed out once"
     assert robot.adapter.counters()["malformed"] == 1
