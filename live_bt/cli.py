@@ -7,7 +7,6 @@ traceback and exit with status 2.
 from __future__ import annotations
 
 import argparse
-import json
 import sys
 from pathlib import Path
 
@@ -121,13 +120,9 @@ def cmd_validate(args) -> int:
 
 
 def cmd_schema(args) -> int:
-    from .mission.schema import mission_json_schema
+    from .mission.schema import schema_text
 
-    schema = mission_json_schema()
-    if args.tree_file:
-        schema = {"$schema": schema["$schema"], "title": "live_bt tree file", **schema["$defs"]["tree_file"],
-                  "$defs": {"node": schema["$defs"]["node"]}}
-    text = json.dumps(schema, indent=2) + "\n"
+    text = schema_text(tree_file=args.tree_file)
     if args.out:
         Path(args.out).write_text(text, encoding="utf-8")
         print(f"JSON Schema written to {args.out}", file=sys.stderr)

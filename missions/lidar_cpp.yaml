@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=mission.schema.json
 # The paper's baseline "Lidar CPP": coverage planned for the wide lidar footprint, no LIVE.
 name: lidar_cpp
 description: Lidar CPP on the apartment (paper baseline)

@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=mission.schema.json
 # The paper's method "Lidar CPP + LIVE": lidar coverage plans, inspection regions from unmapped lidar
 # points (STFs), and at most one priority waypoint per robot every min_priority_interval seconds.
 name: live

@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=mission.schema.json
 # Beyond the paper: Lidar CPP + LIVE, and when a robot fails the survivors are replanned over its
 # unfinished work (and its claimed inspection regions are released).
 name: live_realloc

@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=mission.schema.json
 # The paper's baseline "Heuristic Visual CPP": coverage planned for the narrow camera footprint, no LIVE.
 name: visual_cpp
 description: Heuristic Visual CPP on the apartment (paper baseline)

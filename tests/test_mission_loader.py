@@ -151,3 +151,12 @@ def test_cli_delegates_bench_and_ros_commands(monkeypatch, capsys):
     monkeypatch.setitem(sys.modules, "live_bt.ros2.commands", None)      # the ROS layer not installed
     assert cli_main(["server", "live"]) == 2
     assert "needs the ROS 2 layer" in capsys.readouterr().err
+
+
+def test_committed_schemas_are_generated_and_named_by_the_shipped_files():
+    from live_bt.mission.schema import schema_text
+
+    for name, tree_file in (("mission.schema.json", False), ("tree.schema.json", True)):
+        committed = (ROOT / "missions" / name).read_text(encoding="utf-8")
+        assert committed == schema_text(tree_file), f"missions/{name} is stale: run live-bt schema --out ..."
+    assert (ROOT / "missions" / "live.yaml").read_text().startswith("# yaml-language-server: $schema=")

@@ -159,3 +159,17 @@ def mission_json_schema() -> dict[str, Any]:
     return {"$schema": "https://json-schema.org/draft/2020-12/schema",
             "$id": "https://live-bt.invalid/schema/mission.json", "title": "live_bt mission", **top,
             "$defs": {"node": node_schema(), "tree_file": tree_map}}
+
+
+def tree_file_json_schema() -> dict[str, Any]:
+    """The JSON Schema of a tree file (``root``, ``subtrees``, ``include``)."""
+    schema = mission_json_schema()
+    return {"$schema": schema["$schema"], "$id": "https://live-bt.invalid/schema/tree.json",
+            "title": "live_bt tree file", **schema["$defs"]["tree_file"], "$defs": {"node": schema["$defs"]["node"]}}
+
+
+def schema_text(tree_file: bool = False) -> str:
+    """The schema as written by ``live-bt schema`` (and committed as missions/*.schema.json)."""
+    import json
+
+    return json.dumps(tree_file_json_schema() if tree_file else mission_json_schema(), indent=2) + "\n"

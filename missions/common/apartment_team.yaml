@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=../mission.schema.json
 # Shared by the shipped missions: the apartment world, the paper's two-robot team, the tree, how to run.
 # The missions that include this file set only the planner and LIVE settings.
 world: ../apartment/world.yaml

@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=../tree.schema.json
 # The one behavior tree of the shipped missions (lidar_cpp, visual_cpp, live, live_realloc).
 # Each robot runs its own copy. Until every target is found: while healthy, follow the global coverage
 # plan, preempted by inspection of a priority waypoint when the waypoint manager holds one (LIVE on);
