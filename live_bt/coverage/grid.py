@@ -105,7 +105,7 @@ def planning_grid(grid, resolution: float | None = None) -> PlanningGrid:
     target = max(float(res), 0.1) if resolution is None else float(resolution)
     if resolution is None and data.size / (target / res) ** 2 > MAX_CELLS:
         target = res * math.sqrt(data.size / MAX_CELLS)
-    factor = max(1, int(round(target / res)))
+    factor = max(1, int(math.floor(target / res + 0.5 + 1e-9)))  # nearest multiple of the map resolution
     occ = _pool(data >= 50, factor, False).any(axis=(1, 3))
     known_free = _pool((data >= 0) & (data < 50), factor, False).mean(axis=(1, 3)) >= 0.5
     free = known_free & ~occ
