@@ -109,9 +109,9 @@ def cmd_validate(args) -> int:
     from .mission.loader import load_mission
 
     m = load_mission(args.mission, overrides=_overrides(args.robot))
-    from .runner import check_simulated_params
+    from .runner import check_plugin_params
 
-    check_simulated_params(m)
+    check_plugin_params(m)
     team = ", ".join(f"{r.name} ({r.plugin})" for r in m.team)
     live = "on" if m.live["enabled"] else "off"
     print(f"{m.path}: OK — mission '{m.name}': planner {m.setting}, LIVE {live}, team {team}, "

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import os
 import re
+import sys
 import time
 from collections.abc import Callable
 from difflib import get_close_matches
@@ -69,6 +70,18 @@ def _hint(message: str) -> str:
     return f" Did you mean {', '.join(hints)}?" if hints else ""
 
 
+def _refused(entry, call):
+    """``call()``, with a plugin's complaint about its params turned into an InputError at their location."""
+    try:
+        return call()
+    except InputError as exc:
+        raise InputError(exc.message, entry.params_loc, f"params.{exc.key}" if exc.key else "params") from None
+    except (KeyError, ValueError, TypeError) as exc:
+        msg = str(exc.args[0] if exc.args else exc)
+        raise InputError(f"plugin '{entry.plugin}' refused its parameters: {msg}{_hint(msg)}",
+                         entry.params_loc, "params") from None
+
+
 def _make_robots(mission: Mission, world, targets: list[str], ic: int, context: PluginContext):
     from .coverage.team import RobotSpec
 
@@ -87,24 +100,23 @@ def _make_robots(mission: Mission, world, targets: list[str], ic: int, context: 
             params.setdefault("start", [start.x, start.y, start.yaw])
             params.setdefault("active_targets", list(targets))
         factory = load_plugin(entry.plugin)
-        try:
-            plugin = factory(entry.name, entry.model, params, context)
-        except InputError as exc:
-            raise InputError(exc.message, entry.params_loc, f"params.{exc.key}" if exc.key else "params") from None
-        except (KeyError, ValueError, TypeError) as exc:
-            msg = str(exc.args[0] if exc.args else exc)
-            raise InputError(f"plugin '{entry.plugin}' refused its parameters: {msg}{_hint(msg)}",
-                             entry.params_loc, "params") from None
-        plugins[entry.name] = plugin
+        plugins[entry.name] = _refused(entry, lambda f=factory, e=entry, p=params: f(e.name, e.model, p, context))
         specs.append(RobotSpec.from_model(entry.name, start, entry.model))
     return plugins, specs
 
 
-def check_simulated_params(mission: Mission, initial_condition: int = 0) -> None:
-    """Build the mission's simulated robots once (in a throwaway world) so bad ``params`` fail at validation.
+def check_plugin_params(mission: Mission, initial_condition: int = 0) -> None:
+    """Check every robot's ``params`` without running: bad ones fail at validation, naming the file and line.
 
-    Only plugin ``sim``: creating a hardware plugin could open devices or networks.
+    A plugin module may offer ``check_params(model, params)`` beside its factory (the A1 does); it is
+    called when present. Simulated robots are built once in a throwaway world. Other hardware plugins
+    are not created here: that could open devices or networks.
     """
+    for entry in mission.team:
+        factory = load_plugin(entry.plugin)
+        check = getattr(sys.modules.get(getattr(factory, "__module__", ""), None), "check_params", None)
+        if callable(check) and entry.plugin != "sim":
+            _refused(entry, lambda e=entry, c=check: c(e.model, dict(e.params)))
     world = mission.world
     if world is None or not any(e.plugin == "sim" for e in mission.team):
         return
@@ -116,6 +128,9 @@ def check_simulated_params(mission: Mission, initial_condition: int = 0) -> None
     plugins, _ = _make_robots(sim_only, world, targets, ic, context)
     for plugin in plugins.values():
         plugin.close()
+
+
+check_simulated_params = check_plugin_params   # earlier name
 
 
 def _make_server(mission: Mission, world, specs, targets, clock, seed):
@@ -207,8 +222,8 @@ class MissionRun:
             for rt in self.runtimes:
                 rt.log_plan(now)
             self.log.entropy(now, self.server.entropy())
-            self.log.search_map(now, self.server.search_map.to_occupancy_data(), self.server.grid.resolution,
-                                self.server.grid.origin)
+            self.log.search_map(now, self.server.search_map.to_occupancy_data, self.server.grid.resolution,
+                                self.server.grid.origin)          # exported only when the 1 Hz throttle keeps it
             if self.mission.live["enabled"]:
                 self.log.regions(now, self.server.regions())
         for rt in self.runtimes:

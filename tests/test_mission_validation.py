@@ -236,3 +236,12 @@ def test_wall_clock_refused_for_simulated_robots(tmp_path):
     p = write(tmp_path, BASE + "run: {clock: wall}\n")
     e = one(p)
     assert e.key == "run.clock" and e.location.line == line_of(p, "clock: wall") and "simulated time" in str(e)
+
+
+def test_validate_calls_a_plugins_own_param_check(tmp_path, capsys):
+    p = write(tmp_path, BASE.replace("plugin: sim\n    model: {kind: a1}",
+                                     "plugin: a1\n    model: {kind: a1}\n    params: {control_rat: 20}"))
+    assert cli_main(["validate", str(p)]) == 2
+    err = capsys.readouterr().err
+    assert f"m.yaml:{line_of(p, 'control_rat')}:" in err and "plugin 'a1' refused" in err
+    assert "Did you mean 'control_rat' -> 'control_rate'?" in err
