@@ -1,8 +1,10 @@
 """Simulator speed: real-time factor of a two-robot apartment run shaped like a mission.
 
-The HSR and the A1 (paper-like default models: lidar 10 Hz with 1081 / 720 beams, camera 5 Hz) start
-from the apartment's first initial condition and each drive a sequence of seeded random goals in free
-space, replacing a goal when it ends, for ``--sim-seconds`` of sim time. Every 0.1 s tick the consumer
+The HSR and the A1 with the shipped missions' models (missions/common/apartment_team.yaml: lidar 10 Hz
+with 1081 / 541 beams, camera 5 Hz) start from the apartment's first initial condition and each drive
+a sequence of seeded random goals in free space, replacing a goal when it ends, for ``--sim-seconds``
+of sim time. E-stops and falls are switched off so both robots keep moving the whole time (a run
+with a failed robot would be cheaper, not dearer). Every 0.1 s tick the consumer
 reads pose, scan and detections of both robots as the executive would. The figure is sim time over
 time on one core: the process's CPU time (single-threaded, so it is one core's time even when other
 jobs share the machine; the wall-clock factor is printed too), median over ``--runs`` seeds.
@@ -15,24 +17,32 @@ from __future__ import annotations
 import argparse
 import statistics
 import time
+from pathlib import Path
 
 import numpy as np
-from live_bt_sim.models import default_model
+import yaml
 from live_bt_sim.plugin import create
 
 from live_bt.clock import SimClock
 from live_bt.geometry import Pose2D
-from live_bt.robot import PluginContext
+from live_bt.robot import PluginContext, RobotModel
 from live_bt.world import load_world, shipped_world
 
 TICK = 0.1
+TEAM = Path(__file__).resolve().parents[1] / "missions" / "common" / "apartment_team.yaml"
+KEEP_MOVING = {"estop_on_contact": False, "fall_hazard_per_m": 0.0}
+
+
+def team_models() -> dict[str, RobotModel]:
+    team = yaml.safe_load(TEAM.read_text())["team"]
+    return {e["name"]: RobotModel.from_dict(e["model"]) for e in team}
 
 
 def run(seed: int, sim_seconds: float) -> tuple[float, float, float, dict]:
     world = load_world(shipped_world("apartment"))
     clock = SimClock()
     ctx = PluginContext(clock=clock, world=world, seed=seed)
-    robots = {name: create(name, default_model(name), {}, ctx) for name in ("hsr", "a1")}
+    robots = {name: create(name, model, dict(KEEP_MOVING), ctx) for name, model in team_models().items()}
     sim = ctx.shared["sim_world"]
     rng = np.random.default_rng(seed)
     free = {n: np.argwhere(r.navgrid.free) for n, r in robots.items()}

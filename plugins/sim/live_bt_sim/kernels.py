@@ -61,22 +61,32 @@ def ray_circles(x, y, angles, circles, range_max, ranges, index):
 
 
 @nb.njit(cache=True)
-def near_points(ranges, angle_min, angle_increment, range_min, reach):
-    """Body-frame points (px, py) of the readings in (range_min, reach) (NaN and inf never qualify)."""
+def near_points(ranges, angle_min, angle_increment, range_min, reach, pose_x, pose_y, pose_yaw,
+                clearance, origin_x, origin_y, resolution, map_match, mapped_width, unmapped_width):
+    """Body-frame points (px, py) of the readings in (range_min, reach) (NaN and inf never qualify),
+    with their guarded corridor half-width: ``mapped_width`` for points that the pose places within
+    ``map_match`` of a mapped obstacle (by the (H, W) ``clearance`` grid), else ``unmapped_width``."""
     n = 0
     for i in range(ranges.shape[0]):
         r = ranges[i]
         if r > range_min and r < reach:
             n += 1
-    px, py = np.empty(n), np.empty(n)
+    px, py, hw = np.empty(n), np.empty(n), np.empty(n)
+    H, W = clearance.shape
+    c, s = math.cos(pose_yaw), math.sin(pose_yaw)
     k = 0
     for i in range(ranges.shape[0]):
         r = ranges[i]
         if r > range_min and r < reach:
             a = angle_min + angle_increment * i
-            px[k], py[k] = r * math.cos(a), r * math.sin(a)
+            x, y = r * math.cos(a), r * math.sin(a)
+            px[k], py[k] = x, y
+            col = int(math.floor((pose_x + c * x - s * y - origin_x) / resolution))
+            row = int(math.floor((pose_y + s * x + c * y - origin_y) / resolution))
+            mapped = 0 <= row < H and 0 <= col < W and clearance[row, col] <= map_match
+            hw[k] = mapped_width if mapped else unmapped_width
             k += 1
-    return px, py
+    return px, py, hw
 
 
 @nb.njit(cache=True)

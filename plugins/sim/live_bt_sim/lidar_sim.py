@@ -2,7 +2,8 @@
 
 Static geometry goes through live_bt.raycast.RayCaster (built once per world); moving discs (people,
 other robots) are intersected per scan. Hits get Gaussian range noise; beams without a return read
-inf and a small random fraction drops out as NaN, as a real LaserScan does.
+inf and a small random fraction (a binomial number of beams per scan) drops out as NaN, as a real
+LaserScan does.
 """
 
 from __future__ import annotations
@@ -14,6 +15,11 @@ from live_bt.robot import LidarModel
 from live_bt.scan import LaserScan, beam_angles
 
 from .kernels import circle_ranges, finish_scan
+
+# Range noise comes from a pool of standard normals (redrawn every _POOL_USES scans) read from a random
+# offset per scan: exact N(0, noise_std^2) marginals at a fraction of the cost of fresh draws per beam.
+_POOL = 1 << 16
+_POOL_USES = 512
 
 
 class LidarSim:
@@ -30,6 +36,8 @@ class LidarSim:
         self.local_angles = self.angle_min + self.angle_increment * np.arange(model.beams)
         self._rmax_reading = np.nextafter(model.range_max, 0.0)
         self.last_index: np.ndarray | None = None  # what each beam of the last scan hit (truth, for tests)
+        self._pool = np.zeros(0)
+        self._uses = _POOL_USES
 
     def true_ranges(self, x: float, y: float, yaw: float, circles: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Noise-free ranges and what they hit: segment index, -2 - m for circle m, -1 for nothing."""
@@ -44,9 +52,18 @@ class LidarSim:
         m = self.model
         r, idx = self.true_ranges(x, y, yaw, circles)
         n = len(r)
+        rng = self.rng
+        if self._uses >= _POOL_USES:
+            self._pool = rng.standard_normal(_POOL + n)
+            self._uses = 0
+        self._uses += 1
+        off = int(rng.integers(_POOL))
+        keep = np.ones(n)   # dropouts (0): a binomial count of beams chosen at random
+        k = int(rng.binomial(n, m.dropout)) if m.dropout > 0 else 0
+        if k:
+            keep[rng.integers(n, size=k)] = 0.0
         out = np.empty(n, dtype=np.float32)
-        finish_scan(r, idx, self.rng.standard_normal(n), self.rng.random(n), m.noise_std, m.dropout, m.range_min,
-                    self._rmax_reading, out)
+        finish_scan(r, idx, self._pool[off:off + n], keep, m.noise_std, 0.5, m.range_min, self._rmax_reading, out)
         self.last_index = idx
         return LaserScan(angle_min=self.angle_min, angle_increment=self.angle_increment, range_min=m.range_min,
                          range_max=m.range_max, ranges=out, stamp=stamp, frame_id=self.frame_id,

@@ -27,6 +27,7 @@ from .config import SafetyParams
 from .kernels import corridor_gap, near_points
 
 _BUFFER = 0.05  # m kept between the footprint and the nearest point when fully braked
+_NO_MAP = np.zeros((0, 0))
 
 
 class LocalSafety:
@@ -43,18 +44,14 @@ class LocalSafety:
         self._reach = self.radius + params.stop_distance + 0.5
 
     def set_scan(self, scan: LaserScan, est_pose: Pose2D) -> None:
-        px, py = near_points(scan.ranges, scan.angle_min, scan.angle_increment, scan.range_min, self._reach)
-        p = self.params
-        hw = np.full(len(px), self.radius + p.side_margin)
-        ng = self.navgrid
-        if ng is not None and len(px):
-            c, s = math.cos(est_pose.yaw), math.sin(est_pose.yaw)
-            wx, wy = est_pose.x + c * px - s * py, est_pose.y + s * px + c * py
-            rows, cols = ng.world_to_cell(np.column_stack([wx, wy]))
-            ok = ng.in_bounds(rows, cols)
-            mapped = np.zeros(len(px), dtype=bool)
-            mapped[ok] = ng.clearance[rows[ok], cols[ok]] <= p.map_match
-            hw[mapped] = p.core_half_width
+        p, ng = self.params, self.navgrid
+        if ng is not None:
+            clear, ox, oy, res = ng.clearance, ng.origin_xy[0], ng.origin_xy[1], ng.resolution
+        else:  # no map: everything counts as unmapped
+            clear, ox, oy, res = _NO_MAP, 0.0, 0.0, 1.0
+        px, py, hw = near_points(scan.ranges, scan.angle_min, scan.angle_increment, scan.range_min, self._reach,
+                                 est_pose.x, est_pose.y, est_pose.yaw, clear, ox, oy, res, p.map_match,
+                                 p.core_half_width, self.radius + p.side_margin)
         self._px, self._py, self._hw = px, py, hw
         self._scan, self._scan_pose = scan, est_pose
 

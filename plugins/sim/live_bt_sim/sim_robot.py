@@ -267,20 +267,35 @@ class SimRobot(RobotPlugin):
         return 0.0, 0.0, cmd.wz
 
     def _replan(self, t: float) -> bool:
-        """Plan again from the estimate with what the lidar sees now marked on the static map."""
+        """Plan again from the estimate with what the lidar sees now marked on the static map.
+
+        The search runs in a window around start and goal (``_REPLAN_WINDOW`` m beyond them) when a
+        path exists there, else on the whole map."""
         h = self._handle
         self._last_replan = t
         est = self._pose.pose
         nav = self.params.nav
         base = self.sim.static_grid(nav.resolution)
-        data = np.array(base.data, copy=True)
+        ng0 = self.navgrid
         pts = self.safety.obstacle_points(est)
-        ng_base = self.navgrid
-        rows, cols = ng_base.world_to_cell(pts)
-        ok = ng_base.in_bounds(rows, cols)
-        data[rows[ok], cols[ok]] = 100
-        ng = NavGrid(_GridView(data, base.resolution, base.origin), self.inflation, nav.soft_margin, nav.soft_weight)
-        path = ng.plan((est.x, est.y), (h.goal.x, h.goal.y))
+        rows, cols = ng0.world_to_cell(np.vstack([pts, [[est.x, est.y], [h.goal.x, h.goal.y]]]))
+        m = int(math.ceil(_REPLAN_WINDOW / ng0.resolution))
+        r0, r1 = max(0, min(rows[-2:]) - m), min(ng0.height, max(rows[-2:]) + m + 1)
+        c0, c1 = max(0, min(cols[-2:]) - m), min(ng0.width, max(cols[-2:]) + m + 1)
+        windows = [(r0, r1, c0, c1)]
+        if (r0, r1, c0, c1) != (0, ng0.height, 0, ng0.width):
+            windows.append((0, ng0.height, 0, ng0.width))
+        path = None
+        for a, b, c, d in windows:
+            data = np.array(base.data[a:b, c:d], copy=True)
+            pr, pc = rows[:-2] - a, cols[:-2] - c
+            ok = (pr >= 0) & (pr < b - a) & (pc >= 0) & (pc < d - c)
+            data[pr[ok], pc[ok]] = 100
+            origin = Pose2D(ng0.origin_xy[0] + c * ng0.resolution, ng0.origin_xy[1] + a * ng0.resolution, 0.0)
+            ng = NavGrid(_GridView(data, ng0.resolution, origin), self.inflation, nav.soft_margin, nav.soft_weight)
+            path = ng.plan((est.x, est.y), (h.goal.x, h.goal.y))
+            if path is not None:
+                break
         if path is None:
             return False
         h.path = path
@@ -309,6 +324,9 @@ class SimRobot(RobotPlugin):
             self._detections.extend(dets)
             for f in frames:
                 self.sim.truth.frame(f)
+
+
+_REPLAN_WINDOW = 4.0  # m around start and goal searched first when replanning around obstacles
 
 
 class _GridView:

@@ -143,6 +143,7 @@ class SimWorld:
         rows = [(r.body.x, r.body.y, r.radius) for r in self._order]
         self._robot_rows = rows
         self._discs = np.vstack([self.crowd.circles, np.array(rows, dtype=float).reshape(-1, 3)])
+        self._disc_cache: dict[str, tuple[np.ndarray, list[str]]] = {}
 
     # ----- queries -----
     def true_pose(self, name: str) -> Pose2D:
@@ -152,8 +153,11 @@ class SimWorld:
         """Moving discs (x, y, r) other than robot ``exclude`` as of the start of this step: people, then
         the other robots (with labels)."""
         if exclude in self._others:
-            idx, labels = self._others[exclude]
-            return self._discs[idx], labels
+            hit = self._disc_cache.get(exclude)
+            if hit is None:
+                idx, labels = self._others[exclude]
+                hit = self._disc_cache[exclude] = (self._discs[idx], labels)
+            return hit
         return self._discs, [f"person:{w.name}" for w in self.crowd.walkers] + [f"robot:{r.name}" for r in self._order]
 
     # ----- stepping -----
