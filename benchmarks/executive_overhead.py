@@ -151,10 +151,7 @@ def mission_team_tick(sim_seconds: float = 60.0) -> dict[str, float]:
         if now + 1e-9 >= run.next_perception:
             run.next_perception += run.perception_period
             t0 = time.perf_counter()
-            for rt in run.runtimes:
-                rt.localize(now)
-                rt.log_plan(now)
-            run.server.check_heartbeats(now)
+            run._localization_step(now)
             loc_t.append(time.perf_counter() - t0)
         t0 = time.perf_counter()
         for rt in run.runtimes:

@@ -212,33 +212,14 @@ class MissionRun:
         now = self.clock.now()
         if now + 1e-9 >= self.next_perception:
             self.next_perception += self.perception_period
-            for rt in self.runtimes:
-                if not rt.ctx.failed:           # a robot out of the mission no longer feeds the server
-                    rt.localize(now)
-            by_name = {rt.name: rt for rt in self.runtimes}
-            for name in self.server.check_heartbeats(now):
-                by_name[name].lost(FailureReason.COMMS_LOST)
-                self._event(now, f"{name}: no heartbeat for {self.server.config.heartbeat_timeout:.0f} s (comms lost)")
-            for rt in self.runtimes:
-                rt.log_plan(now)
-            self.log.entropy(now, self.server.entropy())
-            self.log.search_map(now, self.server.search_map.to_occupancy_data, self.server.grid.resolution,
-                                self.server.grid.origin)          # exported only when the 1 Hz throttle keeps it
-            if self.mission.live["enabled"]:
-                self.log.regions(now, self.server.regions())
+            self._localization_step(now)
         for rt in self.runtimes:
             n_events = len(rt.ctx.events)
             rt.tick(now)
             for t, text in rt.ctx.events[n_events:]:
                 self._event(t, f"{rt.name}: {text}")
         self.ticks += 1
-        found = len(self.server.found_targets())
-        if found > self._found_before:
-            for target, det in self.server.found_targets().items():
-                if target not in self._announced:
-                    self._announced.add(target)
-                    self._event(now, f"{det.robot} found {target}")
-            self._found_before = found
+        self._announce_found(now)
         if self.server.done():
             return "all_targets_found"
         if all(rt.finished or rt.ctx.failed for rt in self.runtimes):
@@ -247,6 +228,32 @@ class MissionRun:
             return "time_limit"
         self.clock.advance(self.dt)
         return None
+
+    def _localization_step(self, now: float) -> None:
+        """Every robot's localization step, the server's heartbeat check, and the team-level records."""
+        for rt in self.runtimes:
+            if not rt.ctx.failed:               # a robot out of the mission no longer feeds the server
+                rt.localize(now)
+        by_name = {rt.name: rt for rt in self.runtimes}
+        for name in self.server.check_heartbeats(now):
+            by_name[name].lost(FailureReason.COMMS_LOST)
+            self._event(now, f"{name}: no heartbeat for {self.server.config.heartbeat_timeout:.0f} s (comms lost)")
+        for rt in self.runtimes:
+            rt.log_plan(now)
+        self.log.entropy(now, self.server.entropy())
+        self.log.search_map(now, self.server.search_map.to_occupancy_data, self.server.grid.resolution,
+                            self.server.grid.origin)      # exported only when the 1 Hz throttle keeps it
+        if self.mission.live["enabled"]:
+            self.log.regions(now, self.server.regions())
+
+    def _announce_found(self, now: float) -> None:
+        found = self.server.found_targets()
+        if len(found) > self._found_before:
+            self._found_before = len(found)
+            for target, det in found.items():
+                if target not in self._announced:
+                    self._announced.add(target)
+                    self._event(now, f"{det.robot} found {target}")
 
     def _event(self, t: float, text: str) -> None:
         self.events.append((t, text))
