@@ -209,3 +209,22 @@ def test_people_walk_their_routes_yield_and_show_in_scans():
         clock.advance(0.1)
         assert math.hypot(w.x - 5.0, w.y - 4.0) > 0.5 + 0.1
     assert robots["hsr"].healthy()
+
+
+def test_context_options_and_check_params():
+    from live_bt_sim.plugin import check_params
+
+    world = room_world(targets={"a": (2.0, 6.0, 0.0), "b": (8.0, 6.0, 0.0)},
+                       starts={"hsr": Pose2D(3.0, 2.0, 0.0)})
+    world.initial_conditions.append({"hsr": Pose2D(7.0, 2.0, 0.0)})
+    ctx = PluginContext(clock=SimClock(), world=world, seed=0, options={"initial_condition": 1, "targets": ["b"]})
+    r = create("hsr", default_model("hsr"), {}, ctx)
+    assert r.true_pose == Pose2D(7.0, 2.0, 0.0)
+    sim = ctx.shared["sim_world"]
+    assert sim.active_targets == ("b",)
+    assert sim.true_pose("hsr") == r.true_pose and sim.true_pose("not_simulated") is None
+    assert check_params(default_model("a1"), {"fall_hazard_per_m": 0.01}).fall_hazard_per_m == 0.01
+    with pytest.raises(KeyError, match="colour"):
+        check_params(default_model("hsr"), {"detector": {"colour": 1}})
+    with pytest.raises(ValueError, match="dt"):
+        check_params(default_model("hsr"), {"dt": 0})

@@ -5,9 +5,11 @@
 The first sim robot of a run builds the SimWorld from ``context.world``, ``context.clock`` (a SimClock)
 and ``context.seed`` and stores it in ``context.shared['sim_world']``; later ones join it. ``params``
 holds sim-only settings (see config.py): ``start: [x, y, yaw]`` (else the world's initial condition
-for this robot's name), faults (``freeze_at``, ``fall_hazard_per_m``, ``estop_on_contact``), error
-models (``drift``, ``detector``), navigation (``follower``, ``carrot``, ``safety``, ``nav``) and the
-world-level ``dt``, ``active_targets`` / ``target_set`` and ``people``.
+``initial_condition`` -- default ``context.options['initial_condition']``, else 0 -- for this robot's
+name), faults (``freeze_at``, ``fall_hazard_per_m``, ``estop_on_contact``), error models (``drift``,
+``detector``), navigation (``follower``, ``carrot``, ``safety``, ``nav``) and the world-level ``dt``,
+``active_targets`` (default ``context.options['targets']``, else the world's first target set) /
+``target_set`` and ``people``. ``check_params(model, params)`` validates without building anything.
 """
 
 from __future__ import annotations
@@ -17,7 +19,7 @@ from typing import Any
 from live_bt.geometry import Pose2D
 from live_bt.robot import PluginContext, RobotModel
 
-from .config import merge_world_params, parse_world_params, split_params
+from .config import SimRobotParams, merge_world_params, parse_world_params, split_params
 from .models import default_model
 from .sim_robot import SimRobot
 from .sim_world import SimWorld
@@ -52,9 +54,23 @@ def _start_pose(name: str, start: Pose2D | None, ic: int, world) -> Pose2D:
     return ics[ic][name]
 
 
+def check_params(model: RobotModel | None, params: dict[str, Any] | None) -> SimRobotParams:
+    """Validate a sim robot's params (KeyError naming unknown keys, ValueError naming bad values)."""
+    model = model or default_model("hsr")
+    robot_params, world_params = split_params(params, model.kind)
+    parse_world_params(world_params)
+    return robot_params
+
+
 def create(name: str, model: RobotModel | None, params: dict[str, Any] | None, context: PluginContext) -> SimRobot:
     """Build the sim robot ``name`` (see the module docstring)."""
     model = model or default_model("hsr")
+    params = dict(params or {})
+    options = context.options or {}
+    if "initial_condition" not in params and options.get("initial_condition") is not None:
+        params["initial_condition"] = options["initial_condition"]
+    if "active_targets" not in params and "target_set" not in params and options.get("targets") is not None:
+        params["active_targets"] = list(options["targets"])
     robot_params, world_params = split_params(params, model.kind)
     sim = get_world(context, world_params)
     start = _start_pose(name, robot_params.start, robot_params.initial_condition, context.world)

@@ -146,8 +146,10 @@ class SimWorld:
         self._disc_cache: dict[str, tuple[np.ndarray, list[str]]] = {}
 
     # ----- queries -----
-    def true_pose(self, name: str) -> Pose2D:
-        return self.robots[name].true_pose
+    def true_pose(self, name: str) -> Pose2D | None:
+        """The true pose of sim robot ``name``; None for a robot this world does not simulate."""
+        r = self.robots.get(name)
+        return None if r is None else r.true_pose
 
     def discs(self, exclude: str | None = None) -> tuple[np.ndarray, list[str]]:
         """Moving discs (x, y, r) other than robot ``exclude`` as of the start of this step: people, then
