@@ -155,3 +155,17 @@ def test_camera_model_is_validated():
     bad = RobotModel(kind="hsr", camera=CameraModel(hfov=0.0))
     with pytest.raises(ValueError, match="camera"):
         make(world, {"hsr": quiet(model=bad, start=[5.0, 4.0, 0.0])})
+
+
+def test_camera_fov_is_the_triangle_not_a_sector():
+    # a target 4.1 m away near the FoV edge: inside the triangle (depth 4 m along the heading), beyond 4 m range
+    robot, sim = camera_setup({"case": (7.0, 4.0, 0.0)})
+    cam, tg = robot.camera, sim.targets[0]
+    half = cam.model.hfov / 2
+    bearing = half - 0.12
+    d = 4.1
+    x, y = 7.0 - d * math.cos(bearing), 4.0 - d * math.sin(bearing)
+    v = cam.view(tg, x, y, 0.0, np.zeros((0, 3)))
+    assert v is not None and v.distance == pytest.approx(4.1) and v.fraction > 0.3
+    # the same distance straight ahead is beyond the triangle's depth
+    assert cam.view(tg, 7.0 - 4.5, 4.0, 0.0, np.zeros((0, 3))) is None

@@ -228,3 +228,19 @@ def test_context_options_and_check_params():
         check_params(default_model("hsr"), {"detector": {"colour": 1}})
     with pytest.raises(ValueError, match="dt"):
         check_params(default_model("hsr"), {"dt": 0})
+
+
+def test_model_defaults_follow_the_kind():
+    from live_bt_sim.models import model_from_dict
+
+    a1 = model_from_dict({"kind": "a1", "lidar": {"beams": 541}, "camera": {"hfov": 69}})
+    assert a1.max_linear_speed == 0.6 and a1.footprint_radius == 0.3
+    assert a1.lidar.beams == 541 and a1.lidar.fov == pytest.approx(2 * math.pi)
+    assert a1.camera.hfov == pytest.approx(math.radians(69))
+    hsr = model_from_dict({"kind": "hsr", "max_linear_speed": 0.25})
+    assert hsr.max_linear_speed == 0.25 and hsr.lidar.beams == 1081 and hsr.camera.hfov == pytest.approx(
+        math.radians(58))
+    with pytest.raises(KeyError, match="wheels"):
+        model_from_dict({"kind": "a1", "wheels": 4})
+    with pytest.raises(ValueError, match="kind"):
+        model_from_dict({"kind": "drone"})

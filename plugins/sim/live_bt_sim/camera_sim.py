@@ -1,10 +1,11 @@
 """Simulated RGB camera with an object detector: which targets are in the image, how much of each, and hits.
 
-The FoV is the paper's triangle (apex at the camera, horizontal angle hfov, depth max_range), with line
-of sight through walls, clutter, other targets, people and robots. The visible fraction of a target is
-measured by casting ``samples`` rays evenly across its silhouette (the angular span of its corners
-seen from the camera): a ray counts if it lies inside the FoV and its first hit is the target itself
-within max_range. Frames with any visible part are recorded in the truth; the detector model decides hits.
+The FoV is the paper's triangle (apex at the camera, horizontal angle hfov, depth max_range along the
+heading, as live_bt.fov.camera_triangle), with line of sight through walls, clutter, other targets,
+people and robots. The visible fraction of a target is measured by casting ``samples`` rays evenly
+across its silhouette (the angular span of its corners seen from the camera): a ray counts if it lies
+inside the FoV angle and its first hit is the target itself inside the triangle (r cos(bearing) <=
+max_range). Frames with any visible part are recorded in the truth; the detector model decides hits.
 """
 
 from __future__ import annotations
@@ -69,10 +70,11 @@ class CameraSim:
         m = self.model
         cx, cy = target.centre
         dist = math.hypot(cx - x, cy - y)
-        if dist - target.radius > m.max_range or dist <= target.radius * 0.5:
+        half = 0.5 * m.hfov
+        reach = m.max_range / math.cos(half)   # the triangle's far corners
+        if dist - target.radius > reach or dist <= target.radius * 0.5:
             return None
         centre_bearing = math.atan2(cy - y, cx - x)
-        half = 0.5 * m.hfov
         rel_c = (centre_bearing - yaw + math.pi) % (2 * math.pi) - math.pi
         if abs(rel_c) > half + math.asin(min(1.0, target.radius / dist)):
             return None
@@ -80,12 +82,13 @@ class CameraSim:
         rel = (np.arctan2(poly[:, 1] - y, poly[:, 0] - x) - centre_bearing + math.pi) % (2 * math.pi) - math.pi
         lo, hi = float(rel.min()), float(rel.max())
         angles = centre_bearing + lo + (hi - lo) * self._offsets
-        in_fov = np.abs((angles - yaw + math.pi) % (2 * math.pi) - math.pi) <= half
+        rel_a = (angles - yaw + math.pi) % (2 * math.pi) - math.pi
+        in_fov = np.abs(rel_a) <= half
         if not in_fov.any():
             return None
-        r, idx = self.caster.cast(x, y, angles, 0.0, m.max_range)
-        circle_ranges(x, y, angles, circles, m.max_range, r, idx)
-        visible = in_fov & (idx >= target.lo) & (idx < target.hi)
+        r, idx = self.caster.cast(x, y, angles, 0.0, reach)
+        circle_ranges(x, y, angles, circles, reach, r, idx)
+        visible = in_fov & (idx >= target.lo) & (idx < target.hi) & (r * np.cos(rel_a) <= m.max_range)
         n = int(visible.sum())
         if n == 0:
             return None
