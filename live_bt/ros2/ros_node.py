@@ -85,11 +85,6 @@ class RosNode:
                 self.errors += 1
                 self.node.get_logger().error(f"callback failed: {type(exc).__name__}: {exc}")
 
-    def spin_some(self, max_callbacks: int = 100) -> None:
-        """Run queued callbacks in the caller's thread (for nodes not started in a thread)."""
-        for _ in range(max_callbacks):
-            self.executor.spin_once(timeout_sec=0.0)
-
     def log(self, text: str, level: str = "info") -> None:
         getattr(self.node.get_logger(), level)(text)
 

@@ -69,6 +69,7 @@ class ServerTopicsConfig:
     status_period: float = 0.5
     map_period: float = 1.0
     discovery_period: float = 2.0
+    plan_period: float = 2.0
 
 
 class ServerNode:
@@ -109,7 +110,7 @@ class ServerNode:
         self._map_pub = node.create_publisher(OccupancyGrid, "/search_map", reliable_latched())
         self._regions_pub = node.create_publisher(MarkerArray, "/inspection_regions", reliable_latched())
         self._status_pub = node.create_publisher(String, STATUS_TOPIC, reliable_latched())
-        self._next = {"status": 0.0, "map": 0.0, "discovery": 0.0}
+        self._next = {"status": 0.0, "map": 0.0, "discovery": 0.0, "plans": 0.0}
         self.unknown_publishers: set[str] = set()
         self.status_dirty = True
 
@@ -232,15 +233,19 @@ class ServerNode:
         now, wall = self._now(), time.monotonic()
         if self.server.check_heartbeats(now):
             self.status_dirty = True
+        republish = wall >= self._next["plans"]      # plans again now and then: a lost late-join costs no robot
+        if republish:
+            self._next["plans"] = wall + self.config.plan_period
         for name, pub in self._plan_pub.items():
             v = self.server.plan_version(name)
-            if self._versions.get(name) != v:
+            if self._versions.get(name) != v or republish:
+                changed = self._versions.get(name) != v
                 self._versions[name] = v
                 plan = self.server.plan_for(name)
                 pub.publish(path_msg(plan, now))
-                if self.run_log is not None:
+                if changed and self.run_log is not None:
                     self.run_log.plan(name, now, plan)
-                self.status_dirty = True
+                self.status_dirty = self.status_dirty or changed
         if self.status_dirty or wall >= self._next["status"]:
             self._next["status"] = wall + self.config.status_period
             self.status_dirty = False
@@ -277,6 +282,12 @@ class ServerNode:
                 "failed": {n: str(r.reason) for n, r in s.robots.items() if r.failed},
                 "plan_versions": {n: s.plan_version(n) for n in s.robots},
                 "entropy": float(s.entropy()), "regions": len(s.regions()), **self.gate.counters()}
+
+
+def _same_plan(a, b) -> bool:
+    return len(a.waypoints) == len(b.waypoints) and all(
+        abs(p.x - q.x) < 1e-9 and abs(p.y - q.y) < 1e-9 and abs(p.yaw - q.yaw) < 1e-9
+        for p, q in zip(a.waypoints, b.waypoints))
 
 
 class RemoteServer(Transport):
@@ -332,7 +343,8 @@ class RemoteServer(Transport):
             self.ros.log(f"{self.name}: dropped a bad global plan ({exc})", "warn")
             return
         with self.ros.lock:
-            self._plan, self._version = plan, self._version + 1
+            if self._plan is None or not _same_plan(self._plan, plan):   # the server republishes plans
+                self._plan, self._version = plan, self._version + 1
 
     def _on_priority(self, msg) -> None:
         from visualization_msgs.msg import Marker

@@ -1,0 +1,291 @@
+"""``live-bt server MISSION``, ``live-bt robot MISSION --name NAME``, ``live-bt sim-ros MISSION``.
+
+The three processes of the distributed setup, each loading the same mission (so they agree on the
+world, initial condition, target set and seed) and talking over ROS 2 (see transport.py, sim_bridge.py):
+
+    live-bt sim-ros live_short --speed 3 &          # the simulated robots behind Nav2-like topics, /clock
+    live-bt server live_short --out runs/ros &       # the search server
+    live-bt robot live_short --name a1 &             # one executive per robot
+    live-bt robot live_short --name hsr
+
+With ``run.clock: sim`` (the shipped missions) every process follows sim-ros' ``/clock``; with
+``--clock wall`` they run on wall time (real robots). A robot whose plugin is ``sim`` in the mission
+is driven in its robot process through the ``hsr`` plugin (the Nav2 bridge) against sim-ros.
+rclpy is imported only when a command runs.
+"""
+
+from __future__ import annotations
+
+import argparse
+import signal
+import sys
+import time
+from typing import Any
+
+from ..errors import LiveBtError
+
+
+def _common(p: argparse.ArgumentParser) -> None:
+    p.add_argument("mission", help="mission file, or the name of a shipped mission (live, live_short, ...)")
+    p.add_argument("--seed", type=int, help="random seed (default: the mission's)")
+    p.add_argument("--initial-condition", type=int, metavar="K", help="index of the world's initial conditions")
+    p.add_argument("--targets", type=int, metavar="K", help="index of the world's target sets")
+    p.add_argument("--time-limit", type=float, metavar="S", help="override the mission's time limit (s)")
+    p.add_argument("--clock", choices=("auto", "ros", "wall"), default="auto",
+                   help="mission time: /clock from sim-ros (ros), wall time, or auto (ros if run.clock is sim)")
+    p.add_argument("--wait", type=float, default=120.0, metavar="S",
+                   help="wall seconds to wait for the other processes at start (default 120)")
+
+
+def _parser(cmd: str) -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(prog=f"live-bt {cmd}", description={
+        "server": "the search server of a mission over ROS 2",
+        "robot": "one robot's executive over ROS 2 (its plugin + the networked server)",
+        "sim-ros": "the simulated world over ROS 2 topics and Nav2's navigation interface"}[cmd])
+    _common(p)
+    if cmd == "server":
+        p.add_argument("--out", metavar="DIR", help="write the run directory (result.json, plots, bag) here")
+    elif cmd == "robot":
+        p.add_argument("--name", required=True, help="which robot of the mission's team this process runs")
+        p.add_argument("--robot", action="append", metavar="NAME=PLUGIN", help="run robot NAME on another plugin")
+    else:
+        p.add_argument("--speed", type=float, default=1.0, help="sim time per wall second (default 1)")
+    return p
+
+
+class _Stop:
+    """SIGINT / SIGTERM end the loop cleanly (the run is still summarized)."""
+
+    def __init__(self):
+        self.flag = False
+        for sig in (signal.SIGINT, signal.SIGTERM):
+            signal.signal(sig, self._set)
+
+    def _set(self, *_):
+        self.flag = True
+
+    def __call__(self) -> bool:
+        return self.flag
+
+
+_T0 = time.monotonic()
+
+
+def _say(cmd: str, text: str) -> None:
+    print(f"live-bt {cmd} [{time.monotonic() - _T0:6.1f} s wall]: {text}", flush=True)
+
+
+def _clock(args, choice, ros):
+    from ..clock import WallClock
+    from .ros_clock import RosClock
+
+    use_ros = args.clock == "ros" or (args.clock == "auto" and choice.mission.run["clock"] == "sim")
+    return RosClock(ros) if use_ros else WallClock()
+
+
+def _wait_clock(args, clock) -> None:
+    """With /clock: wait until sim-ros publishes it (call after the node spins)."""
+    if hasattr(clock, "wait_started") and not clock.wait_started(args.wait):
+        raise LiveBtError(f"no /clock within {args.wait:.0f} s: start `live-bt sim-ros` (or use --clock wall)")
+
+
+def _overrides(pairs) -> dict[str, str]:
+    from ..cli import _overrides as parse
+
+    return parse(pairs)
+
+
+def cmd_server(args, stop) -> int:
+    from ..results.run_log import RunLog
+    from .ros_node import RosNode
+    from .team_setup import build_server, choose_run
+    from .transport import ServerNode
+
+    choice = choose_run(args.mission, args.seed, args.initial_condition, args.targets)
+    ros = RosNode("live_bt_search_server")
+    try:
+        clock = _clock(args, choice, ros)
+        server = build_server(choice, clock)
+        server.initial_plans()
+        log = RunLog(choice.world)
+        node = ServerNode(server, ros, run_log=log)      # every entity exists before the node spins
+        ros.start()
+        _wait_clock(args, clock)
+        limit = choice.mission.run["time_limit"] if args.time_limit is None else args.time_limit
+        _say("server", f"mission '{choice.mission.name}': team {list(server.robots)}, targets {choice.targets}")
+        reason, announced = None, set()
+        while reason is None:
+            with ros.lock:
+                node.periodic()
+                now = clock.now()
+                for target, det in server.found_targets().items():
+                    if target not in announced:
+                        announced.add(target)
+                        _say("server", f"t = {now:.1f} s: {det.robot} found {target}")
+                if server.done():
+                    reason = "all_targets_found"
+                elif not server.healthy_robots():
+                    reason = "team_failed"
+                elif now >= limit:
+                    reason = "time_limit"
+                elif stop():
+                    reason = "stopped"
+            time.sleep(0.05)
+        end = clock.now()
+        linger = time.monotonic() + 2.0     # keep serving a moment so every process sees the final status
+        while time.monotonic() < linger:
+            with ros.lock:
+                node.periodic()
+            time.sleep(0.05)
+        found = len(server.found_targets())
+        _say("server", f"{reason.replace('_', ' ')} at t = {end:.1f} s: {found}/{server.targets_total} targets "
+                       f"found; dropped messages: {dict(node.gate.dropped) or 'none'}")
+        if args.out:
+            _write(args.out, choice, server, log, end, reason)
+        return 0 if reason == "all_targets_found" else 1
+    finally:
+        ros.close()
+
+
+def _write(out: str, choice, server, log, end: float, reason: str) -> None:
+    from pathlib import Path
+
+    from ..results.result_record import build_result
+    from ..results.writer import write_run
+    from ..runner import experiment_setting
+
+    kinds = {e.name: e.model.kind for e in choice.mission.team}
+    result = build_result(setting=experiment_setting(choice.mission), seed=choice.seed, world=choice.world,
+                          initial_condition=choice.initial_condition, target_set=choice.target_set,
+                          targets=choice.targets, run_log=log, server=server, kinds=kinds, end_time=end,
+                          end_reason=reason, extra={"mission": choice.mission.name, "transport": "ros2"})
+    path = write_run(Path(out), log, result, world=choice.world)
+    _say("server", f"results written to {path}/")
+
+
+def _robot_plugin(entry) -> tuple[str, dict[str, Any]]:
+    """The plugin and params the robot process uses: a simulated robot is reached through the Nav2 bridge."""
+    if entry.plugin != "sim":
+        return entry.plugin, dict(entry.params)
+    return "hsr", {"namespace": f"/{entry.name}", "fall_topic": "fallen"}
+
+
+def cmd_robot(args, stop) -> int:
+    from ..bt.context import RobotContext
+    from ..mission.robot_runtime import RobotRuntime, observed_fn
+    from ..mission.tree_spec import build_tree
+    from ..plugins import load_plugin
+    from ..results.run_log import RunLog
+    from ..robot import PluginContext
+    from ..runner import _perception
+    from ..waypoint_manager import WaypointManager
+    from .ros_node import RosNode
+    from .team_setup import choose_run, local_search_map
+    from .transport import RemoteServer
+
+    choice = choose_run(args.mission, args.seed, args.initial_condition, args.targets, _overrides(args.robot))
+    mission, name = choice.mission, args.name
+    entry = next((e for e in mission.team if e.name == name), None)
+    if entry is None:
+        raise LiveBtError(f"robot '{name}' is not in mission '{mission.name}' (team: {[e.name for e in mission.team]})")
+    plugin_name, params = _robot_plugin(entry)
+    if plugin_name != entry.plugin:
+        _say("robot", f"{name}: plugin '{entry.plugin}' runs in `live-bt sim-ros`; reaching it through '{plugin_name}'")
+    ros = RosNode(f"live_bt_robot_{name}")
+    plugin = None
+    try:
+        clock = _clock(args, choice, ros)
+        context = PluginContext(clock=clock, world=choice.world, seed=choice.seed,
+                                options={"initial_condition": choice.initial_condition, "targets": choice.targets})
+        plugin = load_plugin(plugin_name)(name, entry.model, params, context)
+        grid, sm = local_search_map(choice)
+        remote = RemoteServer(ros, name, [e.name for e in mission.team], grid, sm, clock,
+                              mission.server["heartbeat_timeout"])
+        ros.start()                                      # every entity exists before the node spins
+        _wait_clock(args, clock)
+        end = time.monotonic() + args.wait
+        while not (remote.has_plan() and plugin.pose() is not None):
+            if time.monotonic() > end or stop():
+                raise LiveBtError(f"{name}: no {'plan from the server' if not remote.has_plan() else 'pose'} "
+                                  f"within {args.wait:.0f} s (is `live-bt server` / the robot running?)")
+            time.sleep(0.05)
+        live = mission.live
+        wpm = WaypointManager(live["min_priority_interval"], live["skip_observed"],
+                              observed_fn(remote, mission.setting, 1.0, live["observed_fraction"]))
+        ctx = RobotContext(name, plugin, clock, wpm, remote)
+        tree = build_tree(mission.tree, ctx)
+        classifier, regions = _perception(mission, choice.world, name)
+        rt = RobotRuntime(name, plugin, ctx, tree, remote, RunLog(choice.world), classifier, regions)
+        run = mission.run
+        dt, period = 1.0 / run["tick_rate"], 1.0 / run["perception_rate"]
+        limit = run["time_limit"] if args.time_limit is None else args.time_limit
+        _say("robot", f"{name}: plan of {len(remote.plan_for(name).waypoints)} waypoints; running")
+        next_perception, state = clock.now(), None
+        while True:
+            now = clock.now()
+            if now + 1e-9 >= next_perception:
+                next_perception = max(next_perception + period, now)
+                rt.localize(now)
+            rt.tick(now)
+            if ctx.state != state:
+                state = ctx.state
+                _say("robot", f"{name}: t = {now:.1f} s: {state}")
+            if remote.done() or now >= limit or stop():
+                break
+            clock.advance(dt)
+        _say("robot", f"{name}: {'mission over: all targets found' if remote.done() else 'stopped'} at "
+                      f"t = {clock.now():.1f} s; path length {rt.distance:.1f} m")
+        return 0
+    finally:
+        if plugin is not None:
+            try:
+                plugin.stop()
+            finally:
+                plugin.close()
+        ros.close()
+
+
+def cmd_sim_ros(args, stop) -> int:
+    from .ros_node import RosNode
+    from .sim_bridge import SimRosWorld
+    from .team_setup import choose_run
+
+    first = choose_run(args.mission, args.seed, args.initial_condition, args.targets)
+    everyone_sim = {e.name: "sim" for e in first.mission.team}
+    choice = choose_run(args.mission, args.seed, args.initial_condition, args.targets, everyone_sim)
+    ros = RosNode("live_bt_sim_ros")
+    world = None
+    try:
+        world = SimRosWorld(choice, ros, speed=args.speed)
+        ros.start()
+        _say("sim-ros", f"serving {list(world.robots)} under /<robot>/...; waiting for the server and the robots")
+        if not world.wait_for_team(args.wait):
+            raise LiveBtError(f"the search server and robot processes did not appear within {args.wait:.0f} s")
+        limit = choice.mission.run["time_limit"] if args.time_limit is None else args.time_limit
+        _say("sim-ros", f"everyone is here: sim time runs at {args.speed:g}x")
+        reason = world.run(limit, should_stop=stop)
+        _say("sim-ros", f"{reason.replace('_', ' ')} at t = {world.clock.now():.1f} s")
+        return 0
+    finally:
+        if world is not None:
+            world.close()
+        ros.close()
+
+
+def main(cmd: str, argv: list[str]) -> int:
+    """Entry of ``live-bt server|robot|sim-ros`` (called by live_bt.cli)."""
+    handlers = {"server": cmd_server, "robot": cmd_robot, "sim-ros": cmd_sim_ros}
+    if cmd not in handlers:
+        raise LiveBtError(f"unknown ROS 2 command '{cmd}' (expected one of {sorted(handlers)})")
+    args = _parser(cmd).parse_args(argv)
+    from .ros_node import require_rclpy
+
+    require_rclpy()
+    try:
+        return handlers[cmd](args, _Stop())
+    except KeyboardInterrupt:
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1], sys.argv[2:]))

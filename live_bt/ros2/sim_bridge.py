@@ -1,0 +1,222 @@
+"""``live-bt sim-ros``: the simulated world served over ROS 2 as real robots running Nav2 would serve it.
+
+For every robot of the mission, under ``/<robot>``: localization on ``amcl_pose``
+(PoseWithCovarianceStamped, the simulator's drifting estimate), the laser on ``scan``, detections on
+``detected_objects`` (MarkerArray), ``bumper`` / ``fallen`` (std_msgs/Bool), and Nav2's topic interface
+(``goal_pose``, ``navigate_to_pose/_action/status``, ``navigate_to_pose/_action/cancel_goal``). Sim time is
+published on ``/clock`` at ``speed`` times real time; it is held at 0 until the search server and every
+robot process are there, so no one's heartbeat starts before the others. One node; its callbacks
+(spin thread) and the simulation steps (main thread) take turns under the node's lock.
+"""
+
+from __future__ import annotations
+
+import json
+import time
+import uuid
+from dataclasses import dataclass
+
+from ..robot import FailureReason, NavStatus
+from .convert import (
+    detection_markers,
+    laserscan_msg,
+    pose_from_msg,
+    pose_with_covariance,
+    time_msg,
+)
+
+ACCEPTED, EXECUTING, CANCELING, SUCCEEDED, CANCELED, ABORTED = 1, 2, 3, 4, 5, 6
+
+
+@dataclass
+class _Goal:
+    id: bytes
+    handle: object
+    status: int = EXECUTING
+
+
+class SimNavServer:
+    """One simulated robot behind the topics of a Nav2 robot (see the module docstring)."""
+
+    def __init__(self, ros, name: str, robot):
+        from action_msgs.msg import GoalStatusArray
+        from action_msgs.srv import CancelGoal
+        from geometry_msgs.msg import PoseStamped, PoseWithCovarianceStamped
+        from sensor_msgs.msg import LaserScan
+        from std_msgs.msg import Bool
+        from visualization_msgs.msg import MarkerArray
+
+        from .ros_node import reliable_latched, sensor_qos
+
+        self.ros, self.name, self.robot = ros, name, robot
+        n, ns = ros.node, f"/{name}"
+        self.Bool, self.GoalStatusArray = Bool, GoalStatusArray
+        self.pose_pub = n.create_publisher(PoseWithCovarianceStamped, f"{ns}/amcl_pose", 10)
+        self.scan_pub = n.create_publisher(LaserScan, f"{ns}/scan", sensor_qos())
+        self.det_pub = n.create_publisher(MarkerArray, f"{ns}/detected_objects", 10)
+        self.flag_pubs = {FailureReason.BUMPED: n.create_publisher(Bool, f"{ns}/bumper", reliable_latched()),
+                          FailureReason.FELL: n.create_publisher(Bool, f"{ns}/fallen", reliable_latched())}
+        self.status_pub = n.create_publisher(GoalStatusArray, f"{ns}/navigate_to_pose/_action/status",
+                                             reliable_latched())
+        n.create_subscription(PoseStamped, f"{ns}/goal_pose", self._on_goal, 10)
+        n.create_service(CancelGoal, f"{ns}/navigate_to_pose/_action/cancel_goal", self._on_cancel)
+        self.goals: list[_Goal] = []
+        self._pose_stamp = self._scan_stamp = None
+        self._flagged = False
+        self.dirty = True
+
+    def _on_goal(self, msg) -> None:
+        with self.ros.lock:
+            self._goal(msg)
+
+    def _goal(self, msg) -> None:
+        try:
+            goal = pose_from_msg(msg.pose)
+        except ValueError as exc:
+            self.ros.log(f"{self.name}: ignored a bad goal ({exc})", "warn")
+            return
+        for g in self.goals:
+            if g.status == EXECUTING:
+                g.status = ABORTED          # preempted by the new goal, as Nav2 does
+        self.goals = self.goals[-9:] + [_Goal(uuid.uuid4().bytes, self.robot.navigate(goal))]
+        self.dirty = True
+
+    def _on_cancel(self, request, response):
+        uid = bytes(request.goal_info.goal_id.uuid)
+        with self.ros.lock:
+            for g in self.goals:
+                if g.status == EXECUTING and (uid == bytes(16) or uid == g.id):
+                    g.handle.cancel()
+                    g.status = CANCELED
+                    self.dirty = True
+        return response
+
+    def step(self, now: float) -> None:
+        for g in self.goals:
+            if g.status != EXECUTING:
+                continue
+            st = g.handle.status
+            if st is NavStatus.SUCCEEDED:
+                g.status = SUCCEEDED
+            elif st is NavStatus.CANCELLED:
+                g.status = CANCELED
+            elif st is NavStatus.FAILED:
+                g.status = ABORTED
+            self.dirty = self.dirty or g.status != EXECUTING
+        failure = self.robot.failure() if not self.robot.healthy() else None
+        if failure in self.flag_pubs and not self._flagged:
+            self._flagged = True
+            self.flag_pubs[failure].publish(self.Bool(data=True))
+        if self.dirty:
+            self.dirty = False
+            self._publish_status()
+        est = self.robot.pose()
+        if est is not None and est.stamp != self._pose_stamp:
+            self._pose_stamp = est.stamp
+            self.pose_pub.publish(pose_with_covariance(est.pose, now))
+        scan = self.robot.scan()
+        if scan is not None and scan.stamp != self._scan_stamp:
+            self._scan_stamp = scan.stamp
+            self.scan_pub.publish(laserscan_msg(scan, now))
+        dets = list(self.robot.detections())
+        if dets:
+            self.det_pub.publish(detection_markers(dets))
+
+    def _publish_status(self) -> None:
+        from action_msgs.msg import GoalStatus
+
+        msg = self.GoalStatusArray()
+        for g in self.goals:
+            st = GoalStatus()
+            st.goal_info.goal_id.uuid = list(g.id)
+            st.status = g.status
+            msg.status_list.append(st)
+        self.status_pub.publish(msg)
+
+
+class SimRosWorld:
+    """The mission's robots in the simulator, each behind a SimNavServer, and /clock (see the module docstring)."""
+
+    def __init__(self, choice, ros, speed: float = 1.0, dt: float = 0.05):
+        from rosgraph_msgs.msg import Clock as ClockMsg
+        from std_msgs.msg import String
+
+        from ..clock import SimClock
+        from ..robot import PluginContext
+        from ..runner import _make_robots
+        from .ros_node import reliable_latched
+        from .transport import STATUS_TOPIC
+
+        if speed <= 0 or dt <= 0:
+            raise ValueError("sim-ros needs speed > 0 and dt > 0")
+        self.choice, self.ros, self.speed, self.dt = choice, ros, float(speed), float(dt)
+        self.clock = SimClock()
+        self.context = PluginContext(clock=self.clock, world=choice.world, seed=choice.seed, shared={},
+                                     options={"initial_condition": choice.initial_condition,
+                                              "targets": choice.targets})
+        self.robots, _ = _make_robots(choice.mission, choice.world, choice.targets, choice.initial_condition,
+                                      self.context)
+        self.servers = [SimNavServer(ros, name, robot) for name, robot in self.robots.items()]
+        self.ClockMsg = ClockMsg
+        self.clock_pub = ros.node.create_publisher(ClockMsg, "/clock", 10)
+        self.server_status: dict = {}
+        ros.node.create_subscription(String, STATUS_TOPIC, self._on_status, reliable_latched())
+
+    def _on_status(self, msg) -> None:
+        try:
+            self.server_status = json.loads(msg.data)
+        except ValueError:
+            pass
+
+    def publish_clock(self) -> None:
+        self.clock_pub.publish(self.ClockMsg(clock=time_msg(self.clock.now())))
+
+    def everyone_there(self) -> bool:
+        """The search server has published its status and every robot process listens to its pose topic."""
+        node = self.ros.node
+        return bool(self.server_status) and all(node.count_subscribers(f"/{n}/amcl_pose") > 0 for n in self.robots)
+
+    def wait_for_team(self, timeout: float) -> bool:
+        end = time.monotonic() + timeout
+        while time.monotonic() < end:
+            with self.ros.lock:
+                self.publish_clock()
+                for s in self.servers:
+                    s.step(self.clock.now())
+            if self.everyone_there():
+                return True
+            time.sleep(0.1)
+        return False
+
+    def run(self, time_limit: float, linger: float = 2.0, should_stop=lambda: False) -> str:
+        """Step the world at ``speed`` x real time until the server reports done, ``time_limit`` or a stop."""
+        wall0, k = time.monotonic(), 0
+        done_at = None
+        while True:
+            with self.ros.lock:
+                self.clock.advance(self.dt)
+                k += 1
+                self.publish_clock()
+                now = self.clock.now()
+                for s in self.servers:
+                    s.step(now)
+            if should_stop():
+                return "stopped"
+            if self.server_status.get("done") and done_at is None:
+                done_at = time.monotonic()
+            if done_at is not None and time.monotonic() - done_at > linger:
+                return "all_targets_found"
+            if now >= time_limit:
+                return "time_limit"
+            delay = wall0 + k * self.dt / self.speed - time.monotonic()
+            if delay > 0:
+                time.sleep(delay)
+            elif delay < -1.0:
+                wall0 -= delay + 1.0      # far behind (slow machine): do not race to catch up
+
+    def close(self) -> None:
+        for robot in self.robots.values():
+            try:
+                robot.close()
+            except Exception:  # noqa: BLE001 - closing must not hide the outcome
+                pass

@@ -1,0 +1,50 @@
+"""End to end over real DDS: the server, sim-ros and two robot processes complete the short apartment mission.
+
+Four separate processes in the private loopback namespace, talking only over ROS 2 topics: sim-ros
+serves the simulated A1 and HSR behind Nav2-like topics and publishes /clock (4x real time), the
+server plans and keeps the search map, each robot process runs its behavior tree through the HSR
+(Nav2 bridge) plugin and LIVE perception. Both targets of the run must be found.
+"""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+
+import pytest
+from ros_standins import need_private_dds
+
+pytestmark = [pytest.mark.ros, pytest.mark.slow]
+
+RUN = ["live_short", "--initial-condition", "1", "--targets", "0"]
+
+
+def test_server_sim_ros_and_two_robot_processes_find_both_targets(tmp_path):
+    need_private_dds()
+    out = tmp_path / "run"
+    cmds = {"sim-ros": ["sim-ros", *RUN, "--speed", "4"],
+            "server": ["server", *RUN, "--out", str(out)],
+            "a1": ["robot", *RUN, "--name", "a1"],
+            "hsr": ["robot", *RUN, "--name", "hsr"]}
+    procs = {k: subprocess.Popen([sys.executable, "-m", "live_bt.cli", *c], stdout=subprocess.PIPE,
+                                 stderr=subprocess.STDOUT, text=True) for k, c in cmds.items()}
+    logs = {}
+    try:
+        for k in ("server", "a1", "hsr", "sim-ros"):
+            logs[k], _ = procs[k].communicate(timeout=240)
+    finally:
+        for p in procs.values():
+            if p.poll() is None:
+                p.kill()
+                p.wait()
+    lines = {k: [ln for ln in v.splitlines() if ln.startswith("live-bt")] for k, v in logs.items()}
+    assert all(procs[k].returncode == 0 for k in procs), {k: (procs[k].returncode, lines[k][-5:]) for k in procs}
+    result = json.loads((out / "result.json").read_text())
+    assert result["success"] and all(t["found"] for t in result["targets"]) and len(result["targets"]) == 2
+    assert (out / "COMPLETE").exists()
+    assert "2/2 targets found; dropped messages: none" in logs["server"]
+    for robot in ("a1", "hsr"):
+        assert f"{robot}: mission over: all targets found" in logs[robot]
+        assert "reaching it through 'hsr'" in logs[robot]
+    assert "all targets found" in lines["sim-ros"][-1]
