@@ -310,3 +310,50 @@ def test_subtree_uses_build_their_own_copies(tmp_path):
     assert a is not b and a.name == b.name == "Pause"
     root.tick_once()
     assert root.status == Status.SUCCESS
+
+
+def test_recovery_count_resets_when_a_waypoint_is_reached(tmp_path):
+    tree = RECOVERY.format(n=1).replace("number_of_retries: 1", "number_of_retries: 1\n    reset_on_progress: true")
+    root, robot, server, ctx, clock = make(tmp_path, tree, waypoints=[(1, 0, 0), (2, 0, 0), (3, 0, 0)])
+    for _ in range(3):                                      # every waypoint fails once, then works
+        root.tick_once()
+        robot.current.fail(FailureReason.STUCK)
+        root.tick_once()                                    # Wait(0) recovery succeeds, the waypoint is retried
+        robot.current.succeed()
+    root.tick_once()
+    assert root.status == Status.SUCCESS and ctx.recoveries == 3 and ctx.progress == 3
+    plain, robot2, _, ctx2, _ = make(tmp_path, RECOVERY.format(n=1), waypoints=[(1, 0, 0), (2, 0, 0)])
+    plain.tick_once()
+    robot2.current.fail(FailureReason.STUCK)
+    plain.tick_once()
+    robot2.current.succeed()
+    plain.tick_once()
+    robot2.current.fail(FailureReason.STUCK)
+    plain.tick_once()
+    assert plain.status == Status.FAILURE and ctx2.recoveries == 1     # pure Nav2: one recovery for the whole run
+
+
+def test_follow_coverage_passes_over_a_waypoint_that_keeps_failing(tmp_path):
+    tree = RECOVERY.format(n=3).replace("- FollowCoverage", "- FollowCoverage: {skip_after_failures: 2}")
+    root, robot, server, ctx, clock = make(tmp_path, tree, waypoints=[(1, 0, 0), (2, 0, 0)])
+    root.tick_once()
+    robot.current.fail(FailureReason.STUCK)                 # 1st failure: recover and retry the same waypoint
+    root.tick_once()
+    assert robot.current.goal == Pose2D(1, 0, 0) and ctx.recoveries == 1
+    robot.current.fail(FailureReason.STUCK)                 # 2nd failure: pass it over
+    root.tick_once()
+    assert robot.current.goal == Pose2D(2, 0, 0) and ctx.recoveries == 1
+    robot.current.succeed()
+    root.tick_once()
+    assert root.status == Status.SUCCESS
+    assert any("skipped waypoint 0 after 2 failures" in text for _, text in ctx.events)
+
+
+def test_follow_coverage_never_skips_for_a_robot_that_is_out(tmp_path):
+    tree = "root: {FollowCoverage: {skip_after_failures: 1}}"
+    root, robot, server, ctx, clock = make(tmp_path, tree)
+    root.tick_once()
+    robot.dead = FailureReason.BUMPED
+    robot.current.fail(FailureReason.BUMPED)
+    root.tick_once()
+    assert root.status == Status.FAILURE and ctx.last_failure is FailureReason.BUMPED

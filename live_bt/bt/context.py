@@ -39,6 +39,7 @@ class RobotContext:
     last_failure: FailureReason | None = None
     failed: bool = False                    # set once ReportFailure has run: the robot is out of the mission
     recoveries: int = 0
+    progress: int = 0                       # goals reached so far (global and priority waypoints)
     events: list[tuple[float, str]] = field(default_factory=list)
 
     def event(self, text: str) -> None:

@@ -39,13 +39,18 @@ class FollowCoverage(_Navigating):
     """Drive the global plan: next waypoint on success, SUCCESS at the end, FAILURE when navigation fails.
 
     A new plan version from the server (replan) restarts the path. With ``skip_unreachable`` a
-    waypoint the navigator reports unreachable is passed over instead of failing the branch.
+    waypoint the navigator reports unreachable is passed over instead of failing the branch; with
+    ``skip_after_failures`` = N > 0, so is one whose navigation has failed N times (the recoveries in
+    between did not help), as long as the robot itself is healthy.
     """
 
-    def __init__(self, name: str, ctx, skip_unreachable: bool = True):
+    def __init__(self, name: str, ctx, skip_unreachable: bool = True, skip_after_failures: int = 0):
         super().__init__(name, ctx)
         self.skip_unreachable = skip_unreachable
+        self.skip_after_failures = skip_after_failures
         self.unreachable_skipped = 0
+        self.failed_skipped = 0
+        self._failures: dict[tuple[int | None, int], int] = {}   # (plan version, waypoint index) -> failures
 
     def _sync_plan(self) -> bool:
         """Load the server's plan into the waypoint manager when it changed; True if it did."""
@@ -79,12 +84,11 @@ class FollowCoverage(_Navigating):
             reason = self.handle.reason
             self.handle = None
             if status is NavStatus.SUCCEEDED:
+                ctx.progress += 1
                 if wpm.reached() is None:
                     return Status.SUCCESS
                 continue
-            if status is NavStatus.FAILED and reason is FailureReason.UNREACHABLE and self.skip_unreachable:
-                self.unreachable_skipped += 1
-                ctx.event(f"skipped unreachable waypoint {wpm.index}")
+            if status is NavStatus.FAILED and self._skip(reason):
                 if wpm.reached() is None:
                     return Status.SUCCESS
                 continue
@@ -94,12 +98,32 @@ class FollowCoverage(_Navigating):
         return Status.RUNNING
 
 
+    def _skip(self, reason: FailureReason | None) -> bool:
+        """Whether the failed waypoint is passed over (and noted) instead of failing the branch."""
+        ctx, wpm = self.ctx, self.ctx.waypoints
+        if not ctx.robot.healthy():
+            return False                      # a bumped / fallen robot is out: never hide that
+        if reason is FailureReason.UNREACHABLE and self.skip_unreachable:
+            self.unreachable_skipped += 1
+            ctx.event(f"skipped unreachable waypoint {wpm.index}")
+            return True
+        key = (wpm.plan_version, wpm.index)
+        self._failures[key] = self._failures.get(key, 0) + 1
+        if self.skip_after_failures and self._failures[key] >= self.skip_after_failures:
+            self.failed_skipped += 1
+            ctx.event(f"skipped waypoint {wpm.index} after {self._failures[key]} failures ({reason})")
+            return True
+        return False
+
+
 @register("FollowCoverage", "action", "Drive the robot's global coverage plan waypoint by waypoint (the waypoint "
           "manager keeps the position, so a preempted follow resumes where it left off). SUCCESS at the end of the "
           "path, FAILURE when navigation fails; a replan from the server restarts it on the new path.",
-          {"skip_unreachable": Param("bool", True, "pass over a waypoint the navigator reports unreachable")})
+          {"skip_unreachable": Param("bool", True, "pass over a waypoint the navigator reports unreachable"),
+           "skip_after_failures": Param("int", 0, "pass over a waypoint whose navigation failed this many times "
+                                                  "(0: never; the robot must still be healthy)", minimum=0)})
 def _follow(name, params, children, ctx):
-    return FollowCoverage(name, ctx, params["skip_unreachable"])
+    return FollowCoverage(name, ctx, params["skip_unreachable"], params["skip_after_failures"])
 
 
 class InspectRegion(_Navigating):
@@ -123,7 +147,10 @@ class InspectRegion(_Navigating):
             return Status.RUNNING
         self.handle = None
         self._finish(status is NavStatus.SUCCEEDED)
-        return Status.SUCCESS if status is NavStatus.SUCCEEDED else Status.FAILURE
+        if status is NavStatus.SUCCEEDED:
+            ctx.progress += 1
+            return Status.SUCCESS
+        return Status.FAILURE
 
     def _finish(self, inspected: bool) -> None:
         wpm = self.ctx.waypoints

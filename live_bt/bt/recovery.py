@@ -19,20 +19,26 @@ from .registry import register
 class Recovery(py_trees.composites.Composite):
     """Nav2's RecoveryNode on py_trees: [main, recovery], at most ``number_of_retries`` recoveries."""
 
-    def __init__(self, name: str, number_of_retries: int, children, ctx=None):
+    def __init__(self, name: str, number_of_retries: int, children, ctx=None, reset_on_progress: bool = False):
         super().__init__(name, children)
         if len(self.children) != 2:
             raise ValueError("Recovery takes exactly two children: [main, recovery]")
         self.number_of_retries = number_of_retries
         self.ctx = ctx
+        self.reset_on_progress = reset_on_progress and ctx is not None
         self.retry_count = 0
         self.index = 0
+        self._progress = 0
 
     def tick(self):
         if self.status != Status.RUNNING:
             self.retry_count = 0
             self.index = 0
+            self._progress = self.ctx.progress if self.ctx is not None else 0
             self.initialise()
+        if self.reset_on_progress and self.ctx.progress != self._progress:
+            # main reached a goal since the last recovery: count afresh, as Nav2 does per navigation goal
+            self._progress, self.retry_count = self.ctx.progress, 0
         while self.retry_count <= self.number_of_retries:
             child = self.children[self.index]
             self.current_child = child
@@ -66,10 +72,13 @@ class Recovery(py_trees.composites.Composite):
 
 @register("Recovery", "composite", "Nav2 RecoveryNode: children [main, recovery]. When main fails, run the "
           "recovery child and, if it succeeds, retry main; fail after `number_of_retries` recoveries or when the "
-          "recovery fails.", {"number_of_retries": Param("int", 1, "recoveries allowed before failing", minimum=0)},
+          "recovery fails. With `reset_on_progress` the count starts afresh whenever the robot reaches a goal, "
+          "so a long coverage path gets Nav2's per-goal allowance at each waypoint.",
+          {"number_of_retries": Param("int", 1, "recoveries allowed before failing", minimum=0),
+           "reset_on_progress": Param("bool", False, "reset the count when the robot reaches a waypoint")},
           children=2)
 def _recovery(name, params, children, ctx):
-    return Recovery(name, params["number_of_retries"], children, ctx)
+    return Recovery(name, params["number_of_retries"], children, ctx, params["reset_on_progress"])
 
 
 class RoundRobin(py_trees.composites.Composite):

@@ -2,8 +2,9 @@
 # The one behavior tree of the shipped missions (lidar_cpp, visual_cpp, live, live_realloc).
 # Each robot runs its own copy. Until every target is found: while healthy, follow the global coverage
 # plan, preempted by inspection of a priority waypoint when the waypoint manager holds one (LIVE on);
-# a failed navigation runs a recovery (back up / wait / replan, in turn) and retries, up to 3 times.
-# When the robot fails for good it reports the failure to the server and drops out.
+# a failed navigation runs a recovery (back up / wait / replan, in turn) and retries; a waypoint that
+# still fails is passed over; 3 recoveries without reaching any waypoint, or a robot that fails for
+# good (bumped, fell, lost), and it reports the failure to the server and drops out.
 root:
   Selector:
     name: Mission
@@ -17,12 +18,14 @@ root:
             - Recovery:
                 name: RecoverNavigation
                 number_of_retries: 3
+                reset_on_progress: true        # Nav2 counts per goal: a reached waypoint starts afresh
                 children:
                   - Preempt:
                       name: InspectOrCover
                       children:
                         - Subtree: {tree: Inspect}
-                        - FollowCoverage
+                        - FollowCoverage:
+                            skip_after_failures: 2   # one recovery per waypoint, then pass it over
                   - Subtree: {tree: Recoveries}
       - ReportFailure
 
