@@ -71,6 +71,14 @@ def summarize(results: list[dict]) -> dict[str, Any]:
             table["all" if ic == "all" else f"IC{ic + 1}"] = row
         ratios = [r["path_length_total"] / r["oracle_length"] for r in rs
                   if r.get("oracle_length") and r.get("path_length_total") is not None]
+        failures: dict[str, dict[str, int]] = {}
+        for r in rs:
+            for f in r.get("robot_failures") or []:
+                per = failures.setdefault(str(f.get("robot")), {})
+                per[str(f.get("reason"))] = per.get(str(f.get("reason")), 0) + 1
+        ends: dict[str, int] = {}
+        for r in rs:
+            ends[str(r.get("end_reason"))] = ends.get(str(r.get("end_reason")), 0) + 1
         out["settings"][s] = {
             "trials": len(rs), "successes": k, "success_rate": k / len(rs) if rs else None,
             "success_wilson95": [lo, hi],
@@ -81,6 +89,7 @@ def summarize(results: list[dict]) -> dict[str, Any]:
             "path_over_oracle_median": median(ratios), "path_over_oracle_mean": mean(ratios),
             "path_over_oracle": ratios,
             "priority_waypoints_mean": mean(r.get("priority_waypoints_used") for r in rs),
+            "robot_failures": failures, "end_reasons": ends,
             "wall_time_median": median(r.get("wall_time") for r in rs),
         }
     out["paper"] = {"table_i": paper.TABLE_I, "objects_found": paper.OBJECTS_FOUND,
@@ -264,7 +273,14 @@ def report_markdown(summary: dict, command: str = "") -> str:
     for s, v in S.items():
         lines.append(f"| {s} | {_fmt(v['path_over_oracle_median'], 2)} | {_fmt(v['path_over_oracle_mean'], 2)} | "
                      f"{_fmt(v['priority_waypoints_mean'], 1)} |")
-    lines += ["", "![path over oracle](path_over_oracle.png)", ""]
+    lines += ["", "![path over oracle](path_over_oracle.png)", "", "## Robot failures and how trials ended", "",
+              "| setting | robot failures (robot: reason x count) | end reasons |", "|---|---|---|"]
+    for s, v in S.items():
+        fails = "; ".join(f"{rob}: " + ", ".join(f"{why} x{n}" for why, n in sorted(per.items()))
+                          for rob, per in sorted(v["robot_failures"].items())) or "none"
+        ends = ", ".join(f"{why} x{n}" for why, n in sorted(v["end_reasons"].items()))
+        lines.append(f"| {s} | {fails} | {ends} |")
+    lines.append("")
     return "\n".join(lines)
 
 
