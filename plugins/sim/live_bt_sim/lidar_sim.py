@@ -2,8 +2,7 @@
 
 Static geometry goes through live_bt.raycast.RayCaster (built once per world); moving discs (people,
 other robots) are intersected per scan. Hits get Gaussian range noise; beams without a return read
-inf and a small random fraction (a binomial number of beams per scan) drops out as NaN, as a real
-LaserScan does.
+inf and a small random fraction drops out as NaN, as a real LaserScan does.
 """
 
 from __future__ import annotations
@@ -16,8 +15,9 @@ from live_bt.scan import LaserScan, beam_angles
 
 from .kernels import circle_ranges, finish_scan
 
-# Range noise comes from a pool of standard normals (redrawn every _POOL_USES scans) read from a random
-# offset per scan: exact N(0, noise_std^2) marginals at a fraction of the cost of fresh draws per beam.
+# Range noise and dropouts come from pools of standard normals and uniforms (redrawn every _POOL_USES
+# scans) read from a random offset per scan: exact marginals (N(0, noise_std^2), P(dropout)) at a
+# fraction of the cost of fresh draws for every beam.
 _POOL = 1 << 16
 _POOL_USES = 512
 
@@ -36,7 +36,7 @@ class LidarSim:
         self.local_angles = self.angle_min + self.angle_increment * np.arange(model.beams)
         self._rmax_reading = np.nextafter(model.range_max, 0.0)
         self.last_index: np.ndarray | None = None  # what each beam of the last scan hit (truth, for tests)
-        self._pool = np.zeros(0)
+        self._pool = self._upool = np.zeros(0)
         self._uses = _POOL_USES
 
     def true_ranges(self, x: float, y: float, yaw: float, circles: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -55,15 +55,14 @@ class LidarSim:
         rng = self.rng
         if self._uses >= _POOL_USES:
             self._pool = rng.standard_normal(_POOL + n)
+            self._upool = rng.random(_POOL + n)
+            self._offsets = rng.integers(_POOL, size=(_POOL_USES, 2)).tolist()
             self._uses = 0
+        a, b = self._offsets[self._uses]
         self._uses += 1
-        off = int(rng.integers(_POOL))
-        keep = np.ones(n)   # dropouts (0): a binomial count of beams chosen at random
-        k = int(rng.binomial(n, m.dropout)) if m.dropout > 0 else 0
-        if k:
-            keep[rng.integers(n, size=k)] = 0.0
         out = np.empty(n, dtype=np.float32)
-        finish_scan(r, idx, self._pool[off:off + n], keep, m.noise_std, 0.5, m.range_min, self._rmax_reading, out)
+        finish_scan(r, idx, self._pool[a:a + n], self._upool[b:b + n], m.noise_std, m.dropout, m.range_min,
+                    self._rmax_reading, out)
         self.last_index = idx
         return LaserScan(angle_min=self.angle_min, angle_increment=self.angle_increment, range_min=m.range_min,
                          range_max=m.range_max, ranges=out, stamp=stamp, frame_id=self.frame_id,

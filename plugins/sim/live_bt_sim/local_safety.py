@@ -63,9 +63,13 @@ class LocalSafety:
         v = math.hypot(vx, vy)
         if v < 1e-6 or self._scan_pose is None or not len(self._px):
             return 1.0
-        rel = est_pose.inverse().compose(self._scan_pose)  # scan body frame -> current body frame
-        along = corridor_gap(self._px, self._py, self._hw, rel.x, rel.y, math.cos(rel.yaw), math.sin(rel.yaw),
-                             vx / v, vy / v)
+        # scan body frame -> current body frame: T_now^-1 T_scan = (R_now^T (p_scan - p_now), yaw_scan - yaw_now)
+        sp = self._scan_pose
+        c, s = math.cos(est_pose.yaw), math.sin(est_pose.yaw)
+        dx, dy = sp.x - est_pose.x, sp.y - est_pose.y
+        dyaw = sp.yaw - est_pose.yaw
+        along = corridor_gap(self._px, self._py, self._hw, c * dx + s * dy, -s * dx + c * dy, math.cos(dyaw),
+                             math.sin(dyaw), vx / v, vy / v)
         if along == math.inf or along >= remaining + self.radius:
             return 1.0
         gap = along - self.radius - _BUFFER

@@ -142,7 +142,12 @@ class SimWorld:
     def _refresh_discs(self) -> None:
         rows = [(r.body.x, r.body.y, r.radius) for r in self._order]
         self._robot_rows = rows
-        self._discs = np.vstack([self.crowd.circles, np.array(rows, dtype=float).reshape(-1, 3)])
+        n_people = len(self.crowd.circles)
+        if self._discs.shape[0] != n_people + len(rows):
+            self._discs = np.zeros((n_people + len(rows), 3))
+        self._discs[:n_people] = self.crowd.circles
+        for i, row in enumerate(rows):
+            self._discs[n_people + i] = row
         self._disc_cache: dict[str, tuple[np.ndarray, list[str]]] = {}
 
     # ----- queries -----
