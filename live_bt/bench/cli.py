@@ -51,6 +51,21 @@ def build_parser() -> argparse.ArgumentParser:
     return p
 
 
+def code_version() -> str | None:
+    """The git commit the bench ran on (with "+dirty" when the tree had local changes), if known."""
+    import subprocess
+
+    root = Path(__file__).resolve().parents[2]
+    try:
+        head = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=root, capture_output=True, text=True,
+                              timeout=10, check=True).stdout.strip()
+        dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no"], cwd=root,
+                               capture_output=True, text=True, timeout=10, check=True).stdout.strip()
+    except (OSError, subprocess.SubprocessError):
+        return None
+    return head + ("+dirty" if dirty else "")
+
+
 def default_oracle(out_dir: Path):
     """Fill in each trial's oracle length (live_bt.coverage.oracle_plan), warning instead of failing."""
     def annotate(results: list[dict]) -> None:
@@ -84,7 +99,8 @@ def main(argv: list[str] | None = None, trial_fn=run_mission_trial, oracle=defau
                     run_missing=not args.report_only, annotate=oracle(out) if oracle else None)
     elapsed = time.perf_counter() - t0
     summary = write_report(out, res["results"], command,
-                           extra={"command": command, "elapsed_s": round(elapsed, 1), "jobs": jobs,
+                           extra={"command": command, "code_version": code_version(),
+                                  "elapsed_s": round(elapsed, 1), "jobs": jobs,
                                   "errors": res["errors"], "ran": res["ran"], "resumed": res["skipped"]})
     print(f"bench: {len(res['results'])}/{len(trials)} trials complete ({res['ran']} run, {res['skipped']} resumed, "
           f"{len(res['errors'])} errors) in {elapsed:.0f} s with {jobs} jobs")

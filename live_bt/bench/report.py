@@ -230,6 +230,8 @@ def report_markdown(summary: dict, command: str = "") -> str:
     lines = ["# live-bt bench report", ""]
     if command:
         lines += [f"Command: `{command}`", ""]
+    if summary.get("code_version"):
+        lines += [f"Code: {summary['code_version']}; {summary.get('elapsed_s')} s with {summary.get('jobs')} jobs.", ""]
     lines += [f"{summary['trials']} trials. Paper: 15 real-robot trials per setting (30 objects).", "",
               "## Success rate (95% Wilson intervals)", "",
               "| setting | trials all found | objects found | paper objects found |", "|---|---|---|---|"]
@@ -290,6 +292,7 @@ def write_report(out_dir: str | Path, results: list[dict], command: str = "", ex
     summary = summarize(results)
     if extra:
         summary.update(extra)
+        command = command or extra.get("command", "")
     write_json(out / "summary.json", summary)
     if results:
         for name, fn in FIGURES.items():
