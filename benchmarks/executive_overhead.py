@@ -96,12 +96,12 @@ def hand_built_same_nodes(ctx):
     inspect = S("Inspection", memory=False, children=[
         _Cond("RegionAvailable", lambda: ctx.waypoints.has_priority),
         MissionTimeout("Timeout", InspectRegion("InspectRegion", ctx), 90.0, ctx.clock)])
-    preempt = Preempt("InspectOrCover", [inspect, FollowCoverage("FollowCoverage", ctx)])
+    preempt = Preempt("InspectOrCover", [inspect, FollowCoverage("FollowCoverage", ctx, True, 2)])
     recoveries = RoundRobin("Recoveries", [BackUp("BackUp", ctx, 0.3), Wait("Wait", ctx, 2.0),
                                            RequestReplan("RequestReplan", ctx, False)])
     search = S("Search", memory=False, children=[
         _Cond("RobotHealthy", lambda: not ctx.failed and ctx.robot.healthy()),
-        Recovery("RecoverNavigation", 3, [preempt, recoveries], ctx)])
+        Recovery("RecoverNavigation", 3, [preempt, recoveries], ctx, reset_on_progress=True)])
     return Sel("Mission", memory=False, children=[_Cond("AllTargetsFound", ctx.server.done), search,
                                                    ReportFailure("ReportFailure", ctx, None)])
 
