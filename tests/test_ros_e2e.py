@@ -42,7 +42,9 @@ def test_server_sim_ros_and_two_robot_processes_find_both_targets(tmp_path):
     assert all(procs[k].returncode == 0 for k in procs), {k: (procs[k].returncode, lines[k][-5:]) for k in procs}
     result = json.loads((out / "result.json").read_text())
     assert result["success"] and all(t["found"] for t in result["targets"]) and len(result["targets"]) == 2
-    assert (out / "COMPLETE").exists()
+    assert (out / "COMPLETE").exists() and result["robot_failures"] == [] and result["end_reason"] == \
+        "all_targets_found"
+    assert all(r["path_length"] > 5.0 for r in result["robots"].values()), "poses received over DDS are logged"
     assert "2/2 targets found; dropped messages: none" in logs["server"]
     for robot in ("a1", "hsr"):
         assert f"{robot}: mission over: all targets found" in logs[robot]

@@ -135,7 +135,7 @@ def cmd_server(args, stop) -> int:
         linger = time.monotonic() + 2.0     # keep serving a moment so every process sees the final status
         while time.monotonic() < linger:
             with ros.lock:
-                node.periodic()
+                node.periodic(heartbeats=False)
             time.sleep(0.05)
         found = len(server.found_targets())
         _say("server", f"{reason.replace('_', ' ')} at t = {end:.1f} s: {found}/{server.targets_total} targets "

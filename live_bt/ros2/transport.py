@@ -228,11 +228,16 @@ class ServerNode:
         self.server.request_replan(robots)
 
     # -- publishing ----------------------------------------------------------------------------------
-    def periodic(self) -> None:
-        """Heartbeats, new plans, and the team-wide topics at their periods (call often, under ``ros.lock``)."""
+    def periodic(self, heartbeats: bool = True) -> None:
+        """Heartbeats, new plans, and the team-wide topics at their periods (call often, under ``ros.lock``).
+
+        ``heartbeats=False`` once the mission is over: robots that have gone quiet are not failures then."""
         now, wall = self._now(), time.monotonic()
-        if self.server.check_heartbeats(now):
-            self.status_dirty = True
+        if heartbeats:
+            for name in self.server.check_heartbeats(now):
+                self.status_dirty = True
+                self.ros.log(f"{name}: no heartbeat for {self.server.config.heartbeat_timeout:g} s (comms lost)",
+                             "error")
         republish = wall >= self._next["plans"]      # plans again now and then: a lost late-join costs no robot
         if republish:
             self._next["plans"] = wall + self.config.plan_period
