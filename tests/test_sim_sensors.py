@@ -169,3 +169,29 @@ def test_camera_fov_is_the_triangle_not_a_sector():
     assert v is not None and v.distance == pytest.approx(4.1) and v.fraction > 0.3
     # the same distance straight ahead is beyond the triangle's depth
     assert cam.view(tg, 7.0 - 4.5, 4.0, 0.0, np.zeros((0, 3))) is None
+
+
+def test_beams_against_moving_discs_match_brute_force():
+    from live_bt_sim.kernels import ray_circles
+
+    rng = np.random.default_rng(0)
+    for trial in range(300):
+        full = trial % 2 == 0
+        n = int(rng.integers(1, 400))
+        fov = 2 * math.pi if full else rng.uniform(0.3, 5.5)
+        inc = fov / n if full else fov / max(n - 1, 1)
+        if trial % 7 == 0:
+            inc = 0.0  # every beam alike
+        ang = rng.uniform(-4, 4) + inc * np.arange(n)
+        circles = np.column_stack([rng.uniform(-5, 5, 3), rng.uniform(-5, 5, 3), rng.uniform(0.1, 1, 3)])
+        r, idx = np.full(n, 30.0), np.full(n, -1)
+        ray_circles(0.0, 0.0, ang, circles, 30.0, r, idx)
+        ref = np.full(n, 30.0)
+        for cx, cy, rr in circles:
+            if cx * cx + cy * cy <= rr * rr:
+                continue  # the sensor inside a disc ignores it
+            b = np.cos(ang) * cx + np.sin(ang) * cy
+            disc = b * b - (cx * cx + cy * cy - rr * rr)
+            ref = np.minimum(ref, np.where((disc >= 0) & (b > 0), b - np.sqrt(np.maximum(disc, 0)), np.inf))
+        assert np.allclose(r, ref), trial
+        assert ((idx <= -2) == (r < 30.0)).all()

@@ -25,8 +25,10 @@ def ray_circles(x, y, angles, circles, range_max, ranges, index):
     if n == 0:
         return
     a0 = angles[0]
-    inc = (angles[n - 1] - a0) / (n - 1) if n > 1 else 1.0
+    inc = (angles[n - 1] - a0) / (n - 1) if n > 1 else 0.0
+    brute = inc <= 0.0  # one beam, or all beams alike: test every beam
     two_pi = 2.0 * math.pi
+    full = (not brute) and (angles[n - 1] - a0 + 1.5 * inc) >= two_pi
     for j in range(circles.shape[0]):
         cx, cy, r = circles[j, 0] - x, circles[j, 1] - y, circles[j, 2]
         c2 = cx * cx + cy * cy - r * r
@@ -39,12 +41,15 @@ def ray_circles(x, y, angles, circles, range_max, ranges, index):
         half = math.asin(min(1.0, r / dist))
         # the beams whose angle is within [centre - half, centre + half] (mod 2 pi), by index; a partial
         # scan may meet the circle at its start through the wrap (rel - 2 pi), hence two index windows
-        rel = (centre - half - a0) % two_pi
-        i0 = int(math.ceil(rel / inc)) if n > 1 else 0
-        span = int(math.floor(2.0 * half / inc)) + 2 if n > 1 else 1
-        full = n > 1 and (angles[n - 1] - a0 + 1.5 * inc) >= two_pi
-        m = int(round(two_pi / inc)) if n > 1 else n
-        for w in range(1 if full else 2):
+        if brute:
+            i0, span, m, windows = 1, n, 0, 1
+        else:
+            rel = (centre - half - a0) % two_pi
+            i0 = int(math.ceil(rel / inc))
+            span = int(math.floor(2.0 * half / inc)) + 2
+            m = int(round(two_pi / inc))
+            windows = 1 if full else 2
+        for w in range(windows):
             base = i0 - w * m
             for k in range(base - 1, base + span):
                 i = k % n if full else k
