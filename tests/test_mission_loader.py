@@ -68,10 +68,12 @@ def test_include_merges_mappings_and_including_file_wins(tmp_path):
         planner: {{setting: lidar_cpp}}
         run: {{time_limit: 100, tick_rate: 5}}
         """))
+    (tmp_path / "base.yaml").write_text((tmp_path / "base.yaml").read_text() + "name: base\ndescription: b\n")
     (tmp_path / "m.yaml").write_text("include: [base.yaml]\nrun: {time_limit: 42}\nlive: {enabled: true}\n")
     m = load_mission(tmp_path / "m.yaml")
     assert m.run["time_limit"] == 42.0 and m.run["tick_rate"] == 5.0      # deep-merged, own key wins
-    assert m.live["enabled"] and m.name == "m" and [r.plugin for r in m.team] == ["sim", "sim"]
+    assert m.live["enabled"] and [r.plugin for r in m.team] == ["sim", "sim"]
+    assert m.name == "m" and m.description == ""                          # name and description not inherited
     assert len(m.files) == 2
 
 

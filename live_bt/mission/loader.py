@@ -55,6 +55,9 @@ class Mission:
         return next(r for r in self.team if r.name == name)
 
 
+OWN_KEYS = ("name", "description")
+
+
 def display_path(path: Path) -> str:
     """How a file is named in messages: relative to the working directory when that is shorter."""
     try:
@@ -129,7 +132,10 @@ def _load_with_includes(path: Path, problems: Problems, files: list[str], stack:
         if target in stack or target == path:
             problems.add(f"include cycle: {' -> '.join(p.name for p in stack + (path, target))}", item_loc, inc)
             continue
-        merged = _merge(merged, _load_with_includes(target, problems, files, stack + (path,)))
+        included = _load_with_includes(target, problems, files, stack + (path,))
+        for own_key in OWN_KEYS:                # a mission's name and description are its own, not inherited
+            included.pop(own_key, None)
+        merged = _merge(merged, included)
     own = YMap(data.loc)
     for k, v in data.items():
         if k != "include":

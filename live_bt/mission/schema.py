@@ -16,8 +16,8 @@ from .fields import Param, mapping_schema, param_schema
 SETTINGS = ("lidar_cpp", "visual_cpp")
 
 TOP: dict[str, Param] = {
-    "name": Param("str", None, "mission name (defaults to the file name)"),
-    "description": Param("str", "", "one line shown by `live-bt validate`"),
+    "name": Param("str", None, "mission name (defaults to the file name; not inherited through include)"),
+    "description": Param("str", "", "one line shown by `live-bt run` (not inherited through include)"),
     "include": Param("str_list", [], "mission fragments merged under this file (paths relative to it); keys "
                                      "written in this file take precedence, mapping by mapping"),
     "world": Param("str", doc="world file (map, targets, clutter, people, initial conditions), relative to the file"),
