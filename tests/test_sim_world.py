@@ -244,3 +244,14 @@ def test_model_defaults_follow_the_kind():
         model_from_dict({"kind": "a1", "wheels": 4})
     with pytest.raises(ValueError, match="kind"):
         model_from_dict({"kind": "drone"})
+
+
+def test_people_switch_and_target_set_index():
+    world = room_world(targets={"a": (2.0, 6.0, 0.0), "b": (8.0, 6.0, 0.0)},
+                       people=[("walker", [(1.0, 4.0), (9.0, 4.0)], 0.5)])
+    world.target_sets.append(["b"])
+    robots, sim, clock = make(world, {"hsr": quiet(start=[5.0, 2.0, 0.0], people=False, target_set=1)})
+    assert not sim.crowd.walkers and sim.active_targets == ("b",)
+    assert [t.name for t in sim.targets] == ["b"]
+    with pytest.raises(ValueError, match="target_set"):
+        make(world, {"hsr": quiet(start=[5.0, 2.0, 0.0], target_set=5)})
