@@ -164,3 +164,21 @@ def test_nothing_imports_rclpy_at_import_time():
     code = ("import sys, live_bt, live_bt.runner, live_bt.cli, live_bt_hsr.plugin, live_bt.ros2.commands, "
             "live_bt.ros2.transport, live_bt.ros2.convert; sys.exit(1 if 'rclpy' in sys.modules else 0)")
     assert subprocess.run([sys.executable, "-c", code]).returncode == 0
+
+
+@pytest.mark.ros
+def test_no_navigator_means_comms_lost_after_the_ack_timeout():
+    need_private_dds()
+    clock = SimClock()
+    robot = load_plugin("hsr")(f"lonely_{uuid.uuid4().hex[:6]}", RobotModel(), {"goal_ack_timeout": 1.0,
+                                                                                 "comms_lost_timeout": 30.0},
+                               PluginContext(clock=clock))
+    try:
+        h = robot.navigate(Pose2D(1.0, 0.0, 0.0))
+        clock.advance(0.5)
+        assert h.status is NavStatus.RUNNING and not h.record.sent, "nobody subscribes: the goal waits"
+        clock.advance(0.6)
+        assert h.status is NavStatus.FAILED and h.reason is FailureReason.COMMS_LOST
+        assert robot.healthy(), "the robot itself is not out: only this goal failed"
+    finally:
+        robot.close()

@@ -17,7 +17,8 @@ from ros_standins import need_private_dds
 
 pytestmark = [pytest.mark.ros, pytest.mark.slow]
 
-RUN = ["live_short", "--initial-condition", "1", "--targets", "0"]
+RUN = ["live_short", "--initial-condition", "1", "--targets", "0", "--time-limit", "300"]  # margin: timing is not
+# deterministic across processes (in process this run ends at t = 71 s)
 
 
 def test_server_sim_ros_and_two_robot_processes_find_both_targets(tmp_path):
