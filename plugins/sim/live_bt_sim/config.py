@@ -100,7 +100,7 @@ WORLD_KEYS = ("dt", "active_targets", "target_set", "people")
 class WorldParams:
     """Parameters of the shared world; every robot of a run must give the same ones (or none)."""
 
-    dt: float = 0.1                          # s, fixed physics step
+    dt: float = 0.1                          # s, fixed physics step (sensor rates above 1/dt run at 1/dt)
     active_targets: tuple[str, ...] | None = None  # the run's targets; default the world's first target set
     target_set: int | None = None            # or an index into world.target_sets
     people: bool = True                      # simulate the world's people
