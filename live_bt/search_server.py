@@ -21,12 +21,17 @@ from typing import Any
 import numpy as np
 
 from .clock import Clock
+from .coverage import plan_coverage, replan_coverage
 from .detection import Detection
 from .errors import InputError
 from .fov import FoV
 from .geometry import Pose2D
+from .maps.convert import rasterize
+from .navgrid import NavGrid
 from .region_registry import RegionRegistry, RegistryParams, TeamRegion
+from .region_selection import priority_waypoint
 from .robot import FailureReason, PoseEstimate
+from .search_map import SearchMap, SearchMapParams
 
 SETTINGS = ("lidar_cpp", "visual_cpp")
 
@@ -113,7 +118,7 @@ class SearchServer:
         self.segments = np.asarray(world.map.segments, dtype=float).reshape(-1, 4)
         self.search_map = _make_search_map(self.grid, config.search_map, self.segments)
         inflation = config.inflation if config.inflation is not None else max(s.footprint_radius for s in team)
-        self.navgrid = _make_navgrid(self.grid, inflation)
+        self.navgrid = NavGrid(self.grid, inflation)
         self.registry = RegionRegistry(RegistryParams.from_dict(config.regions))
         self._viewpoint = dict(config.viewpoint)
         if targets is None:
@@ -202,17 +207,7 @@ class SearchServer:
 
     def camera_seen(self, xy: np.ndarray) -> np.ndarray:
         """Whether each (N, 2) point lies in a cell some camera has seen."""
-        xy = np.asarray(xy, dtype=float).reshape(-1, 2)
-        if hasattr(self.search_map, "camera_seen_at"):
-            return np.asarray(self.search_map.camera_seen_at(xy), dtype=bool)
-        rows, cols = self.grid.world_to_cell(xy)
-        rows, cols = np.asarray(rows), np.asarray(cols)
-        h, w = self.grid.data.shape
-        ok = (rows >= 0) & (rows < h) & (cols >= 0) & (cols < w)
-        out = np.zeros(len(xy), dtype=bool)
-        cam = np.asarray(self.search_map.camera_seen, dtype=bool)
-        out[ok] = cam[rows[ok], cols[ok]]
-        return out
+        return np.asarray(self.search_map.camera_seen_at(np.asarray(xy, dtype=float).reshape(-1, 2)), dtype=bool)
 
     def _record_detection(self, det: Detection) -> None:
         target = self.match_detection(det)
@@ -282,8 +277,6 @@ class SearchServer:
 
     def _path_distances(self, robot: str, pose: Pose2D, regions: list[TeamRegion]) -> np.ndarray:
         xy = np.array([[r.x, r.y] for r in regions])
-        if self.navgrid is None:
-            return np.hypot(xy[:, 0] - pose.x, xy[:, 1] - pose.y)
         cached = self._dist_cache.get(robot)
         if cached is None or math.hypot(cached[0][0] - pose.x, cached[0][1] - pose.y) > self.config.distance_reuse:
             cached = ((pose.x, pose.y), self.navgrid.distance_field((pose.x, pose.y)))
@@ -301,16 +294,10 @@ class SearchServer:
         return out
 
     def _viewpoint_for(self, region: TeamRegion, spec, pose: Pose2D) -> Pose2D | None:
-        try:
-            from .region_selection import priority_waypoint
-        except ImportError:
-            priority_waypoint = None
-        if priority_waypoint is not None and self.navgrid is not None:
-            return priority_waypoint(region, self.navgrid, spec.camera, self.segments, robot_xy=(pose.x, pose.y),
-                                     **self._viewpoint)
-        view = _fallback_viewpoint(region, spec, pose, self.navgrid)
-        region.no_viewpoint = view is None
-        return view
+        """A reachable pose facing the region within camera range with line of sight (None sets
+        ``region.no_viewpoint`` when no robot could view it from anywhere)."""
+        return priority_waypoint(region, self.navgrid, spec.camera, self.segments, robot_xy=(pose.x, pose.y),
+                                 **self._viewpoint)
 
     # -- robot health -------------------------------------------------------------------------------
     def report_failure(self, robot: str, reason: FailureReason) -> None:
@@ -399,127 +386,21 @@ class InProcessTransport(Transport):
         return self.server.done()
 
 
-# -- collaborators (with small private fallbacks while their modules land) ----------------------------
+# -- collaborators ---------------------------------------------------------------------------------
 def _static_grid(world, resolution: float):
     if hasattr(world, "static_grid"):
         return world.static_grid(resolution)
-    from .maps.convert import rasterize
-
     return rasterize(world.map, resolution)
 
 
-def _make_search_map(grid, params: dict, segments: np.ndarray):
-    try:
-        from .search_map import SearchMap, SearchMapParams
-    except ImportError:
-        return _FallbackSearchMap(grid)
+def _make_search_map(grid, params: dict, segments: np.ndarray) -> SearchMap:
     return SearchMap(grid, SearchMapParams.from_dict(params, "search_map"), los_segments=segments)
 
 
-def _make_navgrid(grid, inflation: float):
-    try:
-        from .navgrid import NavGrid
-    except ImportError:
-        return None
-    return NavGrid(grid, inflation)
-
-
 def _plan_coverage(grid, team, setting, observed, seed):
-    try:
-        from .coverage import plan_coverage
-    except ImportError:
-        return _fallback_plan(grid, team, observed)
     return plan_coverage(grid, team, setting, observed=observed, seed=seed)
 
 
 def _replan_coverage(grid, team, poses, setting, observed, seed):
     """Replan from the current (estimated, possibly drifted) poses over what is not yet observed."""
-    try:
-        from .coverage import replan_coverage
-    except ImportError:
-        specs = [replace(s, start=poses[s.name]) for s in team]
-        return _fallback_plan(grid, specs, observed)
     return replan_coverage(grid, team, poses, setting, observed=observed, seed=seed)
-
-
-class _FallbackSearchMap:
-    """PROVISIONAL stand-in for live_bt.search_map.SearchMap (no line-of-sight clipping)."""
-
-    def __init__(self, grid):
-        self.grid = grid
-        occ = np.asarray(grid.data) == 100
-        self.prob = np.where(occ, 1.0, 0.5)
-        self.lidar_seen = np.zeros(occ.shape, dtype=bool)
-        self.camera_seen = np.zeros(occ.shape, dtype=bool)
-        self._occ = occ
-
-    def update(self, fov: FoV) -> None:
-        centres = np.asarray(self.grid.cell_centers()).reshape(-1, 2)
-        inside = fov.contains(centres).reshape(self.prob.shape) & ~self._occ
-        (self.camera_seen if fov.kind == "camera" else self.lidar_seen)[inside] = True
-        self.prob[inside] = 0.0
-
-    def entropy(self) -> float:
-        p = np.clip(self.prob, 1e-12, 1 - 1e-12)
-        h = -(p * np.log(p) + (1 - p) * np.log(1 - p))
-        h[(self.prob == 0) | (self.prob == 1)] = 0.0
-        return float(h.sum())
-
-    def to_occupancy_data(self) -> np.ndarray:
-        return np.round(self.prob * 100).astype(np.int8)
-
-
-@dataclass
-class _FallbackRobotPlan:
-    waypoints: list
-    path: np.ndarray
-    length: float
-
-
-@dataclass
-class _FallbackTeamPlan:
-    plans: dict
-
-
-def _fallback_plan(grid, team, observed):
-    """PROVISIONAL stand-in for live_bt.coverage.plan_coverage: free cells on a 2 m lattice, nearest robot,
-    nearest-neighbour order, straight segments."""
-    free = np.asarray(grid.data) == 0
-    if observed is not None:
-        free &= ~np.asarray(observed, dtype=bool)
-    step = max(1, int(round(2.0 / grid.resolution)))
-    rows, cols = np.nonzero(free[::step, ::step])
-    centres = np.asarray(grid.cell_centers())
-    if centres.ndim == 3:
-        pts = centres[rows * step, cols * step]
-    else:
-        pts = centres.reshape(free.shape + (2,))[rows * step, cols * step]
-    starts = np.array([[s.start.x, s.start.y] for s in team])
-    owner = np.argmin(np.hypot(pts[:, None, 0] - starts[None, :, 0], pts[:, None, 1] - starts[None, :, 1]), axis=1)
-    plans = {}
-    for i, spec in enumerate(team):
-        mine = list(pts[owner == i])
-        cur = starts[i]
-        order = [cur]
-        while mine:
-            j = int(np.argmin([math.hypot(p[0] - cur[0], p[1] - cur[1]) for p in mine]))
-            cur = mine.pop(j)
-            order.append(cur)
-        path = np.array(order, dtype=float)
-        length = float(np.sum(np.hypot(*np.diff(path, axis=0).T))) if len(path) > 1 else 0.0
-        wps = [Pose2D(float(p[0]), float(p[1]), 0.0) for p in path[1:]]
-        plans[spec.name] = _FallbackRobotPlan(wps, path, length)
-    return _FallbackTeamPlan(plans)
-
-
-def _fallback_viewpoint(region: TeamRegion, spec, pose: Pose2D, navgrid) -> Pose2D | None:
-    """A pose at a standoff from the region toward the robot, facing it (no line-of-sight search)."""
-    standoff = min(1.5, 0.6 * float(getattr(spec.camera, "max_range", 4.0)))
-    dx, dy = pose.x - region.x, pose.y - region.y
-    n = math.hypot(dx, dy) or 1.0
-    for k in range(12):
-        ang = math.atan2(dy / n, dx / n) + (k // 2 + 1) * (0.5 if k % 2 else -0.5) * (k > 0)
-        x, y = region.x + standoff * math.cos(ang), region.y + standoff * math.sin(ang)
-        if navgrid is None or navgrid.is_free((x, y)):
-            return Pose2D(x, y, math.atan2(region.y - y, region.x - x))
-    return None

@@ -3,12 +3,13 @@
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 import pytest
 
 from live_bt.clock import SimClock
+from live_bt.coverage import RobotSpec
 from live_bt.detection import Detection
 from live_bt.errors import InputError
 from live_bt.fov import camera_triangle, lidar_rectangle
@@ -16,20 +17,8 @@ from live_bt.geometry import Pose2D
 from live_bt.maps.convert import rasterize
 from live_bt.maps.vectormap import VectorMap
 from live_bt.region_registry import CLAIMED, INSPECTED, NO_VIEWPOINT, OPEN, RegionRegistry
-from live_bt.robot import CameraModel, FailureReason, LidarModel, PoseEstimate
+from live_bt.robot import FailureReason, PoseEstimate
 from live_bt.search_server import InProcessTransport, PriorityWaypoint, SearchServer, ServerConfig
-
-try:
-    from live_bt.coverage.team import RobotSpec
-except ImportError:  # pragma: no cover - until the planner lands
-    @dataclass
-    class RobotSpec:
-        name: str
-        start: Pose2D
-        speed: float
-        footprint_radius: float = 0.25
-        lidar: LidarModel = field(default_factory=LidarModel)
-        camera: CameraModel = field(default_factory=CameraModel)
 
 
 @dataclass
