@@ -245,3 +245,14 @@ def test_validate_calls_a_plugins_own_param_check(tmp_path, capsys):
     err = capsys.readouterr().err
     assert f"m.yaml:{line_of(p, 'control_rat')}:" in err and "plugin 'a1' refused" in err
     assert "Did you mean 'control_rat' -> 'control_rate'?" in err
+
+
+def test_unreadable_and_odd_files_are_input_errors(tmp_path, capsys):
+    (tmp_path / "bin.yaml").write_bytes(b"\x00\xff\xfe")
+    (tmp_path / "list.yaml").write_text("- a\n")
+    (tmp_path / "empty.yaml").write_text("")
+    for name, needle in (("bin.yaml", "not a UTF-8 text file"), ("list.yaml", "is a mapping of sections"),
+                         ("empty.yaml", "'world': missing required")):
+        assert cli_main(["validate", str(tmp_path / name)]) == 2
+        err = capsys.readouterr().err
+        assert needle in err and "Traceback" not in err, err

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import os
 from dataclasses import dataclass, field
+from difflib import get_close_matches
 from importlib import resources
 from pathlib import Path
 from typing import Any
@@ -82,7 +83,9 @@ def resolve_mission(name_or_path: str | os.PathLike) -> Path:
     stem = p.name[:-5] if p.name.endswith(".yaml") else p.name
     if str(name_or_path) in shipped or (p.parent == Path(".") and stem in shipped):
         return shipped[stem].resolve()
-    raise InputError(f"no mission file or shipped mission named '{name_or_path}'.{suggest(stem, shipped)} "
+    close = get_close_matches(stem, list(shipped), n=1)
+    hint = f" Did you mean '{close[0]}'?" if close else ""
+    raise InputError(f"no mission file or shipped mission named '{name_or_path}'.{hint} "
                      f"Shipped: {', '.join(sorted(shipped))}.", SourceLocation(str(name_or_path)))
 
 

@@ -115,6 +115,8 @@ def load_located(path: str | Path, display: str | None = None) -> Any:
         text = path.read_text(encoding="utf-8")
     except FileNotFoundError:
         raise InputError("file not found", SourceLocation(file)) from None
+    except UnicodeDecodeError as exc:
+        raise InputError(f"not a UTF-8 text file (byte {exc.start})", SourceLocation(file)) from None
     except OSError as exc:
         raise InputError(f"cannot read file: {exc.strerror}", SourceLocation(file)) from None
     try:
