@@ -17,6 +17,7 @@ rclpy is imported only when a command runs.
 from __future__ import annotations
 
 import argparse
+import copy
 import signal
 import sys
 import time
@@ -50,6 +51,8 @@ def _parser(cmd: str) -> argparse.ArgumentParser:
         p.add_argument("--robot", action="append", metavar="NAME=PLUGIN", help="run robot NAME on another plugin")
     else:
         p.add_argument("--speed", type=float, default=1.0, help="sim time per wall second (default 1)")
+        p.add_argument("--robot", action="append", metavar="NAME=PLUGIN",
+                       help="change robot NAME's plugin; sim-ros simulates the robots whose plugin is 'sim'")
     return p
 
 
@@ -250,9 +253,13 @@ def cmd_sim_ros(args, stop) -> int:
     from .sim_bridge import SimRosWorld
     from .team_setup import choose_run
 
-    first = choose_run(args.mission, args.seed, args.initial_condition, args.targets)
-    everyone_sim = {e.name: "sim" for e in first.mission.team}
-    choice = choose_run(args.mission, args.seed, args.initial_condition, args.targets, everyone_sim)
+    choice = choose_run(args.mission, args.seed, args.initial_condition, args.targets, _overrides(args.robot))
+    simulated = [e for e in choice.mission.team if e.plugin == "sim"]
+    if not simulated:
+        raise LiveBtError(f"no robot of mission '{choice.mission.name}' has plugin 'sim': nothing to simulate "
+                          "(use --robot NAME=sim)")
+    choice.mission = copy.copy(choice.mission)
+    choice.mission.team = simulated          # a robot on real hardware is not simulated
     ros = RosNode("live_bt_sim_ros")
     world = None
     try:

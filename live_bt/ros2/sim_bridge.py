@@ -1,6 +1,6 @@
 """``live-bt sim-ros``: the simulated world served over ROS 2 as real robots running Nav2 would serve it.
 
-For every robot of the mission, under ``/<robot>``: localization on ``amcl_pose``
+For every robot of the mission whose plugin is ``sim``, under ``/<robot>``: localization on ``amcl_pose``
 (PoseWithCovarianceStamped, the simulator's drifting estimate), the laser on ``scan``, detections on
 ``detected_objects`` (MarkerArray), ``bumper`` / ``fallen`` (std_msgs/Bool), and Nav2's topic interface
 (``goal_pose``, ``navigate_to_pose/_action/status``, ``navigate_to_pose/_action/cancel_goal``). Sim time is
