@@ -256,3 +256,13 @@ def test_unreadable_and_odd_files_are_input_errors(tmp_path, capsys):
         assert cli_main(["validate", str(tmp_path / name)]) == 2
         err = capsys.readouterr().err
         assert needle in err and "Traceback" not in err, err
+
+
+def test_recursive_and_exploding_aliases_refused(tmp_path):
+    p = write(tmp_path, "a: &x [1, *x]\n")
+    assert "alias refers to a collection containing it" in str(one(p))
+    lines = ["l0: &l0 [x, x, x, x, x, x, x, x, x, x]"]
+    lines += [f"l{i}: &l{i} [" + ", ".join([f"*l{i - 1}"] * 10) + "]" for i in range(1, 7)]
+    p = write(tmp_path, "\n".join(lines) + "\n", "bomb.yaml")
+    with pytest.raises(Exception, match="aliases expanding too much"):
+        load_mission(p)

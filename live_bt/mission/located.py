@@ -59,13 +59,32 @@ def location_of(container: Any, key: Any, default: SourceLocation | str) -> Sour
 class _Builder:
     """Turns a composed node graph into YMap/YList/scalars; duplicate keys are errors, never overwritten."""
 
+    MAX_NODES = 200_000   # aliases may repeat subtrees; refuse "billion laughs" expansions
+
     def __init__(self, file: str):
         self.file = file
         self.constructor = yaml.SafeLoader("")  # a SafeConstructor for core-schema scalars only
         self.errors: list[InputError] = []
+        self._open: set[int] = set()            # collection nodes being built (an alias back into one = a cycle)
+        self._count = 0
 
     def build(self, node: yaml.Node) -> Any:
         loc = node_location(node, self.file)
+        self._count += 1
+        if self._count > self.MAX_NODES:
+            raise InputError(f"more than {self.MAX_NODES} values (aliases expanding too much?)", loc)
+        if isinstance(node, yaml.CollectionNode):
+            if id(node) in self._open:
+                self.errors.append(InputError("a YAML alias refers to a collection containing it", loc))
+                return None
+            self._open.add(id(node))
+            try:
+                return self._build(node, loc)
+            finally:
+                self._open.discard(id(node))
+        return self._build(node, loc)
+
+    def _build(self, node: yaml.Node, loc: SourceLocation) -> Any:
         if isinstance(node, yaml.CollectionNode) and node.tag not in COLLECTION_TAGS:
             self.errors.append(InputError(f"YAML tag '{node.tag}' is not allowed (no custom tags or code in "
                                           "mission files)", loc))
