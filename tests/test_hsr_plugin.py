@@ -182,3 +182,29 @@ def test_no_navigator_means_comms_lost_after_the_ack_timeout():
         assert robot.healthy(), "the robot itself is not out: only this goal failed"
     finally:
         robot.close()
+
+
+@pytest.mark.ros
+def test_pose_from_a_posestamped_topic():
+    need_private_dds()
+    from geometry_msgs.msg import PoseStamped
+
+    from live_bt.ros2.convert import pose_stamped
+    from live_bt.ros2.ros_node import RosNode
+
+    name = f"ps_{uuid.uuid4().hex[:6]}"
+    pub_node = RosNode("localizer", namespace=f"/{name}")
+    pub = pub_node.node.create_publisher(PoseStamped, "localization/pose", 10)
+    robot = load_plugin("hsr")(name, RobotModel(), {"pose_topic": "localization/pose", "pose_type": "PoseStamped",
+                                                    "scan_topic": None, "detections_topic": None},
+                               PluginContext(clock=SimClock()))
+    try:
+        def sent():
+            pub.publish(pose_stamped(Pose2D(2.0, 3.0, -1.0), 0.0))
+            return robot.pose() is not None
+        assert wait_for(sent, 10.0, 0.05)
+        p = robot.pose().pose
+        assert (p.x, p.y) == (2.0, 3.0) and p.yaw == pytest.approx(-1.0) and robot.scan() is None
+    finally:
+        robot.close()
+        pub_node.close()
