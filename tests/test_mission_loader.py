@@ -162,3 +162,9 @@ def test_committed_schemas_are_generated_and_named_by_the_shipped_files():
         committed = (ROOT / "missions" / name).read_text(encoding="utf-8")
         assert committed == schema_text(tree_file), f"missions/{name} is stale: run live-bt schema --out ..."
     assert (ROOT / "missions" / "live.yaml").read_text().startswith("# yaml-language-server: $schema=")
+
+
+def test_every_shipped_mission_loads():
+    for name in shipped_missions():
+        m = load_mission(name)
+        assert m.tree.root is not None and len(m.team) == 2 and m.world is not None, name
