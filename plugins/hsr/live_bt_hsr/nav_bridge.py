@@ -4,8 +4,9 @@ Topic interface (what Nav2's bt_navigator offers besides the action): the goal g
 (geometry_msgs/PoseStamped); progress is read from the action's status topic
 ``navigate_to_pose/_action/status`` (action_msgs/GoalStatusArray): our goal is the first goal id the
 navigator lists after we published; cancelling goes through the ``navigate_to_pose/_action/cancel_goal``
-service (action_msgs/srv/CancelGoal; an all-zero goal id cancels every goal). A goal is published only
-once the navigator subscribes to the goal topic, so it is not lost during discovery.
+service (action_msgs/srv/CancelGoal; while our goal is not listed yet, an all-zero goal id cancels
+every goal, unless a newer goal of ours was sent: that one preempts it). A goal is published only once
+the navigator subscribes to the goal topic, so it is not lost during discovery.
 
 The action path (``nav2_msgs`` importable) sends NavigateToPose goals with rclpy's ActionClient. It is
 not exercised by the tests: nav2_msgs is not on PyPI.
@@ -90,7 +91,9 @@ class TopicNavigator:
                     self.goal_pub.publish(pose_stamped(rec.pose, rec.stamp, self.params.map_frame))
                     rec.sent = True
                 elif rec.cancel_requested and not rec.cancel_sent and rec.status not in TERMINAL:
-                    if self.cancel_client.service_is_ready():
+                    if rec.goal_id is None and rec is not self.goals[-1]:
+                        rec.cancel_sent = True   # a newer goal preempts it: a cancel-all would hit the newer one
+                    elif self.cancel_client.service_is_ready():
                         req = self._CancelGoal.Request()
                         if rec.goal_id is not None:
                             req.goal_info.goal_id.uuid = list(rec.goal_id)
