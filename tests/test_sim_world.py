@@ -205,10 +205,13 @@ def test_people_walk_their_routes_yield_and_show_in_scans():
     world = room_world(people=[("walker", [(1.0, 4.0), (9.0, 4.0)], 0.8)])
     robots, sim, clock = make(world, {"hsr": quiet(start=[5.0, 4.0, 0.0])})
     w = sim.crowd.walkers[0]
+    turned = False
     for _ in range(300):
         clock.advance(0.1)
         assert math.hypot(w.x - 5.0, w.y - 4.0) > 0.5 + 0.1
+        turned |= w.direction < 0
     assert robots["hsr"].healthy()
+    assert turned  # after waiting a while the person turned back
 
 
 def test_context_options_and_check_params():

@@ -72,7 +72,7 @@ class SafetyParams:
     map_match: float = 0.2           # m: a point this close to a mapped wall counts as explained (EnML LTF)
     stop_distance: float = 0.35      # m beyond the footprint where braking starts
     replan_after: float = 2.0        # s blocked before replanning around what the lidar sees
-    give_up_after: float = 40.0      # s blocked (or without a path) before the goal fails as stuck
+    give_up_after: float = 40.0      # s blocked in all (over the goal's replans) before it fails as stuck
     mark_radius: float = 3.0         # m around the robot whose scan points are marked when replanning
 
 

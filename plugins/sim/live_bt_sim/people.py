@@ -2,7 +2,8 @@
 
 A closed route (last waypoint = first) is walked round and round, an open one back and forth. Each
 person starts at a seeded random point of the route. People yield: someone whose next step would come
-closer than ``yield_gap`` to a robot's footprint waits, so only a moving robot can bump into a person.
+closer than ``yield_gap`` to a robot's footprint waits, so only a moving robot can bump into a person;
+after waiting ``patience`` seconds they turn back along their route (no stand-off with a waiting robot).
 """
 
 from __future__ import annotations
@@ -31,6 +32,8 @@ class Walker:
         self.length = float(self._cum[-1])
         self.s = float(rng.uniform(0.0, self.length)) if self.length > 0 else 0.0
         self.x, self.y = self._at(self.s)
+        self.direction = 1.0   # +1 along the route, -1 back
+        self.waited = 0.0
 
     def _at(self, s: float) -> tuple[float, float]:
         xy = self._xy
@@ -43,16 +46,21 @@ class Walker:
         p, q = xy[i], xy[i + 1]
         return p[0] + t * (q[0] - p[0]), p[1] + t * (q[1] - p[1])
 
-    def step(self, dt: float, robots: np.ndarray, yield_gap: float) -> None:
-        """Walk dt seconds on, unless that brings the person within ``yield_gap`` of a robot (x, y, r)."""
+    def step(self, dt: float, robots, yield_gap: float, patience: float = 4.0) -> None:
+        """Walk dt seconds on, unless that brings the person within ``yield_gap`` of a robot (x, y, r);
+        after ``patience`` seconds of waiting, turn back."""
         if self.speed == 0 or self.length <= 0:
             return
-        s_new = self.s + self.speed * dt
+        s_new = self.s + self.direction * self.speed * dt
         nx, ny = self._at(s_new)
         for rx, ry, rr in robots:
             gap = math.hypot(nx - rx, ny - ry) - rr - self.radius
             if gap < yield_gap and gap < math.hypot(self.x - rx, self.y - ry) - rr - self.radius:
-                return  # would get closer to a robot that is already near: wait
+                self.waited += dt  # would get closer to a robot that is already near: wait
+                if self.waited >= patience:
+                    self.direction, self.waited = -self.direction, 0.0
+                return
+        self.waited = 0.0
         self.s = s_new % self.length
         self.x, self.y = nx, ny
 

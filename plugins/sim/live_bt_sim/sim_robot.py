@@ -101,6 +101,7 @@ class SimRobot(RobotPlugin):
         self._scan: LaserScan | None = None
         self._pose: PoseEstimate | None = None
         self._blocked_since: float | None = None
+        self._blocked_total = 0.0   # s this goal has spent braked to a halt, over all its replans
         self._last_replan = -math.inf
         self._stuck_count = 0
         self._in_contact = False
@@ -131,7 +132,7 @@ class SimRobot(RobotPlugin):
             self._handle._finish(NavStatus.CANCELLED, FailureReason.CANCELLED, t)
         h = SimNavigationHandle(goal, self, t)
         self._handle = h
-        self._blocked_since, self._stuck_count = None, 0
+        self._blocked_since, self._stuck_count, self._blocked_total = None, 0, 0.0
         if self._failure is not None:
             h._finish(NavStatus.FAILED, self._failure, t)
             return h
@@ -259,7 +260,8 @@ class SimRobot(RobotPlugin):
         sp = self.params.safety
         if self._blocked_since is None:
             self._blocked_since = t
-        if t - self._blocked_since >= sp.give_up_after:
+        self._blocked_total += self.sim.dt
+        if self._blocked_total >= sp.give_up_after:
             h._finish(NavStatus.FAILED, FailureReason.STUCK, t)
             self.follower.stop()
         elif t - self._blocked_since >= sp.replan_after and t - self._last_replan >= sp.replan_after:
