@@ -39,15 +39,18 @@ def test_server_sim_ros_and_two_robot_processes_find_both_targets(tmp_path):
             if p.poll() is None:
                 p.kill()
                 p.wait()
-    lines = {k: [ln for ln in v.splitlines() if ln.startswith("live-bt")] for k, v in logs.items()}
-    assert all(procs[k].returncode == 0 for k in procs), {k: (procs[k].returncode, lines[k][-5:]) for k in procs}
+    lines = {k: [ln for ln in v.splitlines() if ln.startswith("live-bt") or "ERROR" in ln or "WARN" in ln]
+             for k, v in logs.items()}
+    why = "\n".join(f"{k} (rc {procs[k].returncode}): " + " | ".join(lines[k][-6:]) for k in procs)
+    assert all(procs[k].returncode == 0 for k in procs), why
     result = json.loads((out / "result.json").read_text())
-    assert result["success"] and all(t["found"] for t in result["targets"]) and len(result["targets"]) == 2
+    assert result["success"] and all(t["found"] for t in result["targets"]) and len(result["targets"]) == 2, why
     assert (out / "COMPLETE").exists() and result["robot_failures"] == [] and result["end_reason"] == \
-        "all_targets_found"
+        "all_targets_found", (result["robot_failures"], why)
     assert all(r["path_length"] > 5.0 for r in result["robots"].values()), "poses received over DDS are logged"
-    assert "2/2 targets found; dropped messages: none" in logs["server"]
+    assert all(r["status"] == "done" for r in result["robots"].values()), result["robots"]
+    assert "2/2 targets found; dropped messages: none" in logs["server"], why
     for robot in ("a1", "hsr"):
-        assert f"{robot}: mission over: all targets found" in logs[robot]
+        assert f"{robot}: mission over: all targets found" in logs[robot], why
         assert "reaching it through 'hsr'" in logs[robot]
-    assert "all targets found" in lines["sim-ros"][-1]
+    assert "all targets found" in lines["sim-ros"][-1], why

@@ -158,6 +158,8 @@ def _write(out: str, choice, server, log, end: float, reason: str) -> None:
     from ..runner import experiment_setting
 
     kinds = {e.name: e.model.kind for e in choice.mission.team}
+    for name, rec in server.robots.items():      # the server knows each robot's end, not its tree states
+        log.robot_status(name, end, "failed" if rec.failed else "done", rec.reason if rec.failed else None)
     result = build_result(setting=experiment_setting(choice.mission), seed=choice.seed, world=choice.world,
                           initial_condition=choice.initial_condition, target_set=choice.target_set,
                           targets=choice.targets, run_log=log, server=server, kinds=kinds, end_time=end,
@@ -271,7 +273,8 @@ def cmd_sim_ros(args, stop) -> int:
         limit = choice.mission.run["time_limit"] if args.time_limit is None else args.time_limit
         _say("sim-ros", f"everyone is here: sim time runs at {args.speed:g}x")
         reason = world.run(limit, should_stop=stop)
-        _say("sim-ros", f"{reason.replace('_', ' ')} at t = {world.clock.now():.1f} s")
+        _say("sim-ros", f"{reason.replace('_', ' ')} at t = {world.clock.now():.1f} s (waited "
+                        f"{world.waited:.1f} s wall for lagging robot processes)")
         return 0
     finally:
         if world is not None:

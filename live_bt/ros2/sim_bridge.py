@@ -5,7 +5,10 @@ For every robot of the mission whose plugin is ``sim``, under ``/<robot>``: loca
 ``detected_objects`` (MarkerArray), ``bumper`` / ``fallen`` (std_msgs/Bool), and Nav2's topic interface
 (``goal_pose``, ``navigate_to_pose/_action/status``, ``navigate_to_pose/_action/cancel_goal``). Sim time is
 published on ``/clock`` at ``speed`` times real time; it is held at 0 until the search server and every
-robot process are there, so no one's heartbeat starts before the others. One node; its callbacks
+robot process are there, so no one's heartbeat starts before the others. Sim time also waits for a
+robot process whose last ``/<robot>/pose`` lags more than ``max_lag`` s behind (a starved process on a
+busy machine would otherwise look silent to the server); one that lags for ``gone_after`` wall seconds
+is taken as gone and no longer waited for. One node; its callbacks
 (spin thread) and the simulation steps (main thread) take turns under the node's lock.
 """
 
@@ -137,7 +140,9 @@ class SimNavServer:
 class SimRosWorld:
     """The mission's robots in the simulator, each behind a SimNavServer, and /clock (see the module docstring)."""
 
-    def __init__(self, choice, ros, speed: float = 1.0, dt: float = 0.05):
+    def __init__(self, choice, ros, speed: float = 1.0, dt: float = 0.05, max_lag: float = 1.0,
+                 gone_after: float = 5.0):
+        from geometry_msgs.msg import PoseStamped
         from rosgraph_msgs.msg import Clock as ClockMsg
         from std_msgs.msg import String
 
@@ -161,6 +166,35 @@ class SimRosWorld:
         self.clock_pub = ros.node.create_publisher(ClockMsg, "/clock", 10)
         self.server_status: dict = {}
         ros.node.create_subscription(String, STATUS_TOPIC, self._on_status, reliable_latched())
+        self.max_lag, self.gone_after = float(max_lag), float(gone_after)
+        self.reported: dict[str, float] = {}        # robot -> sim time of its last pose to the server
+        self.gone: set[str] = set()
+        self.waited = 0.0                            # wall seconds spent waiting for lagging robots
+        for name in self.robots:
+            ros.node.create_subscription(PoseStamped, f"/{name}/pose", lambda m, n=name: self._on_report(n, m), 10)
+
+    def _on_report(self, name: str, msg) -> None:
+        from .convert import time_from_msg
+
+        self.reported[name] = max(self.reported.get(name, 0.0), time_from_msg(msg.header.stamp))
+
+    def _lagging(self, now: float) -> list[str]:
+        return [n for n in self.robots if n not in self.gone and n in self.reported
+                and self.reported[n] < now - self.max_lag]
+
+    def _wait_for_laggards(self, now: float) -> None:
+        t0 = time.monotonic()
+        while True:
+            lagging = self._lagging(now)
+            if not lagging or self.server_status.get("done"):
+                break
+            if time.monotonic() - t0 > self.gone_after:
+                self.gone.update(lagging)
+                self.ros.log(f"robot process(es) {lagging} silent for {self.gone_after:g} s wall: no longer "
+                             "waited for", "warn")
+                break
+            time.sleep(0.002)
+        self.waited += time.monotonic() - t0
 
     def _on_status(self, msg) -> None:
         try:
@@ -193,6 +227,7 @@ class SimRosWorld:
         wall0, k = time.monotonic(), 0
         done_at = None
         while True:
+            self._wait_for_laggards(self.clock.now())
             with self.ros.lock:
                 self.clock.advance(self.dt)
                 k += 1
@@ -211,8 +246,8 @@ class SimRosWorld:
             delay = wall0 + k * self.dt / self.speed - time.monotonic()
             if delay > 0:
                 time.sleep(delay)
-            elif delay < -1.0:
-                wall0 -= delay + 1.0      # far behind (slow machine): do not race to catch up
+            elif delay < -0.2:
+                wall0 -= delay + 0.2      # behind (slow machine, waiting for robots): do not race to catch up
 
     def close(self) -> None:
         for robot in self.robots.values():
