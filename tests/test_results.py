@@ -318,3 +318,28 @@ def test_build_result_reads_the_simulator_truth():
     r = build_result(setting="lidar_cpp", seed=0, world=World(), initial_condition=0, target_set=0,
                      targets=["t1", "t2"], run_log=log, server=Server(), truth=Truth())
     assert r["failure_mode"] == fm.PATH_FAILURE and r["missed"] == ["t2"]
+
+
+def test_a_short_mission_writes_a_complete_run_dir(tmp_path):
+    """The runner's run directory end to end: result.json keys, plots, and a bag with every robot topic."""
+    from live_bt.runner import run_mission
+
+    result = run_mission("live", seed=1, initial_condition=0, targets=0, out_dir=tmp_path / "run", time_limit=15)
+    out = tmp_path / "run"
+    assert is_complete(out)
+    data = json.loads((out / "result.json").read_text())
+    assert data["setting"] == "live" and data["seed"] == 1 and data["world"] == "apartment"
+    for key in ("success", "failure_mode", "path_length_total", "targets", "end_reason"):
+        assert data[key] == result[key]          # the file holds what run_mission returned
+    assert set(data["robots"]) == {"a1", "hsr"} and data["path_length_total"] > 0
+    topics = read_bag(out / "bag")
+    for robot in ("a1", "hsr"):
+        assert {f"/{robot}/pose", f"/{robot}/scan", f"/{robot}/global_plan"} <= set(topics)
+    assert "/search_map" in topics
+    # the plan in the bag is the plan the server handed out: a path starting at the robot
+    c = Cdr(topics["/a1/global_plan"][0][2])
+    c.header()
+    assert c.u32() > 1
+    c.header()
+    x, y = c.pose()[:2]
+    assert math.hypot(x - data["initial_poses"]["a1"][0], y - data["initial_poses"]["a1"][1]) < 0.5
