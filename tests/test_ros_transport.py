@@ -95,6 +95,15 @@ def test_plans_observations_detections_and_failures_round_trip(rig):
     assert rig.pump(lambda: srv.robots["hsr"].pose == pose and srv.entropy() < h0)
     assert srv.robots["hsr"].last_heard == 1.0, "a pose is the heartbeat"
     assert remote.camera_seen(np.array([[pose.x + 1.0, pose.y + 0.3]]))[0], "own camera-seen layer"
+    # a teammate's FoV reaches this robot's own seen layers too
+    from live_bt.ros2.convert import fov_markers
+
+    a1_start = srv.robots["a1"].spec.start
+    mate_pub = rig.sros.node.create_publisher(type(fov_markers([], 0.0)), "/a1/fov", 10)
+    probe = np.array([[a1_start.x + 0.3, a1_start.y + 0.3]])
+    assert not remote.search_map.lidar_seen_at(probe)[0]
+    assert wait_for(lambda: (mate_pub.publish(fov_markers([lidar_rectangle(a1_start, 2.0, 2.0)], 1.0)),
+                             remote.search_map.lidar_seen_at(probe)[0])[1], 8.0, 0.1)
     # a detection of a target of the run reaches the server and comes back in the status
     from live_bt.detection import Detection
 

@@ -299,8 +299,9 @@ class RemoteServer(Transport):
     """A robot's view of the networked server, with the SearchServer methods the executive calls.
 
     Non-blocking: ``offer_region`` sends a request and returns None; the server's reply is returned by a
-    later call (the waypoint manager asks at every localization step). The camera-seen layer for the
-    robot's own region tracker comes from a local search map fed with this robot's FoVs.
+    later call (the waypoint manager asks at every localization step). The seen layers (for the
+    robot's region tracker and the waypoint manager's skip of observed waypoints) come from a local
+    search map fed with this robot's FoVs and its teammates' (``/<mate>/fov``).
     """
 
     def __init__(self, ros, robot: str, team: list[str], grid, search_map, clock, heartbeat_timeout: float = 5.0,
@@ -328,6 +329,9 @@ class RemoteServer(Transport):
         node.create_subscription(String, STATUS_TOPIC, self._on_status, reliable_latched())
         node.create_subscription(MarkerArray, "/inspection_regions", self._on_team_regions, reliable_latched())
         node.create_subscription(OccupancyGrid, "/search_map", self._on_map, reliable_latched())
+        for mate in self.team:
+            if mate != robot:    # teammates' FoVs too: the local seen layers then match the server's
+                node.create_subscription(MarkerArray, robot_topic(mate, "fov"), self._on_mate_fov, 10)
         self._plan = None
         self._version = 0
         self._status: dict[str, Any] = {}
@@ -379,6 +383,16 @@ class RemoteServer(Transport):
             return
         with self.ros.lock:
             self._team_regions = regions
+
+    def _on_mate_fov(self, msg) -> None:
+        try:
+            fovs = fovs_from_markers(msg)
+        except BadMessage:
+            self.bad_messages += 1
+            return
+        with self.ros.lock:
+            for f in fovs[:4]:
+                self.search_map.update(f)
 
     def _on_map(self, msg) -> None:
         try:
