@@ -77,6 +77,7 @@ class ServerNode:
 
     def __init__(self, server, ros, limits: GateLimits | None = None, config: ServerTopicsConfig | None = None,
                  run_log=None):
+        from geometry_msgs.msg import PoseStamped
         from nav_msgs.msg import OccupancyGrid, Path
         from std_msgs.msg import String
         from visualization_msgs.msg import Marker, MarkerArray
@@ -95,7 +96,7 @@ class ServerNode:
         self.gate = MessageGate(team, bounds, reach, time.monotonic, lambda s: ros.log(s, "warn"), limits)
         self._plan_pub, self._pw_pub, self._versions = {}, {}, {}
         for name in team:
-            node.create_subscription(type(pose_stamped(Pose2D(0, 0, 0), 0.0)), robot_topic(name, "pose"),
+            node.create_subscription(PoseStamped, robot_topic(name, "pose"),
                                      lambda m, n=name: self._guard(n, "pose", self._on_pose, m), 10)
             node.create_subscription(MarkerArray, robot_topic(name, "fov"),
                                      lambda m, n=name: self._guard(n, "fov", self._on_fov, m), 10)
@@ -306,6 +307,7 @@ class RemoteServer(Transport):
 
     def __init__(self, ros, robot: str, team: list[str], grid, search_map, clock, heartbeat_timeout: float = 5.0,
                  offer_timeout: float = 2.0):
+        from geometry_msgs.msg import PoseStamped
         from nav_msgs.msg import OccupancyGrid, Path
         from std_msgs.msg import String
         from visualization_msgs.msg import Marker, MarkerArray
@@ -318,8 +320,7 @@ class RemoteServer(Transport):
         self.offer_timeout = offer_timeout
         self.String = String
         node = ros.node
-        self._pose_pub = node.create_publisher(type(pose_stamped(Pose2D(0, 0, 0), 0.0)), robot_topic(robot, "pose"),
-                                               10)
+        self._pose_pub = node.create_publisher(PoseStamped, robot_topic(robot, "pose"), 10)
         self._fov_pub = node.create_publisher(MarkerArray, robot_topic(robot, "fov"), 10)
         self._regions_pub = node.create_publisher(MarkerArray, robot_topic(robot, "inspection_regions"), 10)
         self._det_pub = node.create_publisher(MarkerArray, "/detections", 10)
