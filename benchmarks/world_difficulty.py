@@ -2,9 +2,11 @@
 
 The fraction of the robots' reachable free space from which a 4 m camera has line of sight to the
 target; the difficulty labels of the world file should order easy > medium > hard.
-With --plans it also checks the experiment's premise on the coverage planner's Lidar CPP plans (one per
-initial condition): in how many of them a camera looking along the path (A1 69 deg, HSR 58 deg, 4 m)
-sees each location for at least 3 frames 0.1 m apart.
+With --plans it also checks the experiment's premise on the coverage planner's plans (Lidar CPP and Visual
+CPP, one per initial condition): in how many of them a camera looking along the path (A1 69 deg, HSR 58 deg,
+4 m; Visual CPP also at each waypoint's heading) sees each location for at least 3 frames 0.1 m apart, and
+in how many the lidar gets returns on it that LIVE could make an inspection region of (within 6 m, clear
+of mapped lines: live_bt.visibility.lidar_sightings) from at least 3 poses 0.5 m apart.
 Usage: python benchmarks/world_difficulty.py [world.yaml] [--repeat N] [--plans]
 """
 
@@ -17,7 +19,7 @@ import time
 
 import numpy as np
 
-from live_bt.visibility import VisibilityParams, location_visibility, visible_fraction
+from live_bt.visibility import VisibilityParams, lidar_sightings, location_visibility, visible_fraction
 from live_bt.world import load_world, shipped_world
 
 CAMERAS = {"a1": (math.radians(69.0), 0.5, 0.3), "hsr": (math.radians(58.0), 0.3, 0.25)}  # hfov, speed, radius
@@ -32,13 +34,14 @@ def _densify(path: np.ndarray, step: float) -> np.ndarray:
 
 
 def planner_check(world, params: VisibilityParams, setting: str = "lidar_cpp") -> None:
-    """Per location: in how many initial conditions' plans a forward-looking camera sees it."""
+    """Per location: in how many initial conditions' plans a forward-looking camera sees it, and the lidar."""
     from live_bt.coverage.planner import plan_coverage
     from live_bt.coverage.team import RobotSpec
     from live_bt.robot import CameraModel
 
     grid = world.static_grid(0.05)
     seen = dict.fromkeys(world.targets, 0)
+    lidar = dict.fromkeys(world.targets, 0)
     lengths = []
     for ic in world.initial_conditions:
         team = [RobotSpec(role, pose, CAMERAS.get(role, CAMERAS["hsr"])[1], CAMERAS.get(role, CAMERAS["hsr"])[2],
@@ -48,19 +51,25 @@ def planner_check(world, params: VisibilityParams, setting: str = "lidar_cpp") -
         lengths.append(plan.total_length)
         for name in world.targets:
             occ, poly = world.all_segments([name]), world.target_polygon(name)
-            hit = False
+            hit, returns = False, 0
             for robot in team:
                 pts = _densify(plan.plans[robot.name].path, 0.1)
                 if len(pts) < 2:
                     continue
                 heading = np.arctan2(*np.diff(pts, axis=0).T[::-1])
-                f = visible_fraction(np.column_stack([pts[1:], heading]), poly, occ, params, hfov=robot.camera.hfov)
+                poses = np.column_stack([pts[1:], heading])
+                if setting == "visual_cpp":
+                    poses = np.vstack([poses, [(w.x, w.y, w.yaw) for w in plan.plans[robot.name].waypoints]])
+                f = visible_fraction(poses, poly, occ, params, hfov=robot.camera.hfov)
                 hit |= int((f >= params.min_visible).sum()) >= 3
+                returns += int((lidar_sightings(world, name, pts[::5]) >= 2).sum())
             seen[name] += hit
+            lidar[name] += returns >= 3
     n = len(world.initial_conditions)
     print(f"{setting} plans (seed 0): team length median {statistics.median(lengths):.1f} m")
     for name, k in seen.items():
-        print(f"  {name:20s} {world.targets[name].difficulty:7s} seen along {k}/{n} plans")
+        print(f"  {name:20s} {world.targets[name].difficulty:7s} camera sees it along {k}/{n} plans, "
+              f"lidar along {lidar[name]}/{n}")
 
 
 def main() -> None:
@@ -91,7 +100,8 @@ def main() -> None:
             v = by_difficulty[d]
             print(f"{d}: min {100 * min(v):.2f} %  max {100 * max(v):.2f} %")
     if args.plans:
-        planner_check(world, params)
+        for setting in ("lidar_cpp", "visual_cpp"):
+            planner_check(world, params, setting)
     print(f"visibility_time_per_location: {statistics.median(times):.3f} s")
 
 

@@ -71,6 +71,35 @@ def visible_fraction(cameras: np.ndarray, polygon: np.ndarray, segments: np.ndar
     return seen.mean(axis=1)
 
 
+def lidar_sightings(world, name: str, positions: np.ndarray, max_range: float = 6.0, clearance: float = 0.35,
+                    beams: int = 1440) -> np.ndarray:
+    """(P,) lidar returns on target ``name`` from each position that LIVE could turn into an inspection region.
+
+    A 360-degree scan at each position (static map, clutter and this target); a return counts when it lands
+    on the target within ``max_range`` and farther than ``clearance`` from every return on the map or
+    clutter in the same scan: LIVE drops unmapped points that close to mapped ones (drift makes walls look
+    unmapped), so a suitcase wedged against a wall gives the lidar nothing to inspect.
+    """
+    pts = np.atleast_2d(np.asarray(positions, dtype=float))[:, :2]
+    seg = world.all_segments([name])
+    first_target = len(seg) - 4
+    angles = np.linspace(-np.pi, np.pi, beams, endpoint=False)
+    ranges, index = RayCaster(seg).cast_scans(np.column_stack([pts, np.zeros(len(pts))]), angles, 0.0, max_range)
+    out = np.zeros(len(pts), dtype=np.int64)
+    for i, (r, idx) in enumerate(zip(ranges, index)):
+        on_target = idx >= first_target
+        if not on_target.any():
+            continue
+        xy = pts[i] + r[:, None] * np.column_stack([np.cos(angles), np.sin(angles)])
+        mapped = xy[(idx >= 0) & ~on_target]
+        hits = xy[on_target]
+        if len(mapped):
+            d = np.hypot(hits[:, None, 0] - mapped[None, :, 0], hits[:, None, 1] - mapped[None, :, 1]).min(axis=1)
+            hits = hits[d > clearance]
+        out[i] = len(hits)
+    return out
+
+
 def reachable_free(grid, robot_radius: float, starts=None) -> np.ndarray:
     """(H, W) cells a round robot can reach: inflated free space connected to any start (x, y).
 

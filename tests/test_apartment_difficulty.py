@@ -7,9 +7,17 @@ import math
 import numpy as np
 import pytest
 
+from live_bt.maps.vectormap import VectorMap
 from live_bt.navgrid import NavGrid
-from live_bt.visibility import VisibilityParams, outline_samples, visible_fraction, world_visibility
-from live_bt.world import box_polygon, load_world, shipped_world
+from live_bt.visibility import (
+    VisibilityParams,
+    lidar_sightings,
+    outline_samples,
+    reachable_free,
+    visible_fraction,
+    world_visibility,
+)
+from live_bt.world import TargetLocation, World, box_polygon, load_world, shipped_world
 
 # a point well inside every room of the drawing (the rooms the doorways must connect)
 ROOMS = {"living room": (5.0, 5.5), "kitchen": (15.0, 4.5), "corridor": (10.0, 11.0), "bedroom 1": (3.5, 14.5),
@@ -162,3 +170,54 @@ def test_reachable_free_stops_at_a_doorway_narrower_than_the_robot():
         reach = reachable_free(grid, 0.3, np.array([[2.0, 4.0]]))
         (r,), (c,) = grid.world_to_cell(np.array([[10.0, 4.0]]))
         assert bool(reach[r, c]) == connected, door
+
+
+
+def test_hard_targets_are_hidden_from_the_camera_but_not_from_the_lidar(world, visibility):
+    """LIVE's premise on the map: a hard suitcase is seen by a 4 m camera from a few poses only, but the
+    lidar (6 m for inspection regions) sees part of it from more reachable floor, some beyond the camera's
+    range, and those returns are far enough from mapped lines to survive LIVE's drift filter."""
+    for name, v in visibility.items():
+        if v.difficulty != "hard":
+            continue
+        t = world.targets[name]
+        outline = outline_samples(world.target_polygon(name), 0.05)
+        assert min(_point_segments(p, world.map.segments).min() for p in outline) >= 0.4, name  # not wedged
+        grid = v.grid
+        reach = reachable_free(grid, ROBOT_RADIUS)
+        xy = grid.cell_centers()
+        lattice = np.zeros_like(reach)
+        lattice[::5, ::5] = True                   # 0.25 m lattice of reachable floor within 6 m
+        pts = xy[reach & lattice & (np.hypot(xy[..., 0] - t.x, xy[..., 1] - t.y) <= 6.0)]
+        seen = lidar_sightings(world, name, pts) >= 2
+        far = np.hypot(pts[:, 0] - t.x, pts[:, 1] - t.y) > 4.0
+        assert (seen & far).sum() >= 5, name
+        lidar_area = seen.sum() * (5 * grid.resolution) ** 2
+        camera_area = v.seen_cells * grid.resolution ** 2
+        assert lidar_area > 1.5 * camera_area, (name, lidar_area, camera_area)
+
+
+def test_lidar_sightings_drop_returns_next_to_walls():
+    room = np.array([[0, 0, 10, 0], [10, 0, 10, 10], [10, 10, 0, 10], [0, 10, 0, 0]], dtype=float)
+
+    def sightings(x, y, cam, clearance=0.35):
+        w = World(name="t", map=VectorMap(room, "room"), map_path=None, target_size=(0.55, 0.35),
+                  targets={"s": TargetLocation("s", x, y, 0.0, "hard")})
+        return int(lidar_sightings(w, "s", np.array([cam]), clearance=clearance)[0])
+
+    in_open = sightings(5.0, 3.0, (5.0, 5.0))
+    assert in_open > 10
+    assert sightings(5.0, 3.0, (5.0, 5.0), clearance=0.6) == in_open   # nothing mapped near it
+    # 2.5 cm off the wall: the returns at the ends of its face are next to wall returns and dropped
+    assert 0 < sightings(5.0, 0.2, (5.0, 5.0)) < in_open
+    assert sightings(5.0, 0.2, (5.0, 5.0), clearance=0.6) == 0
+    assert sightings(0.3, 0.2, (5.0, 5.0)) == 0      # in a corner: nothing survives
+    assert sightings(5.0, 3.0, (5.0, 9.5)) == 0      # beyond the 6 m range
+
+
+def _point_segments(p, seg):
+    """Distances from point ``p`` to each segment (N, 4)."""
+    a, b = seg[:, :2], seg[:, 2:]
+    ab = b - a
+    t = np.clip(np.einsum("ij,ij->i", p - a, ab) / np.maximum(np.einsum("ij,ij->i", ab, ab), 1e-12), 0, 1)
+    return np.hypot(*(a + t[:, None] * ab - p).T)

@@ -7,15 +7,20 @@ map: apartment.vectormap.txt
 target_size: [0.55, 0.35]
 
 # candidate target locations; difficulty is real geometry (tests/test_apartment_difficulty.py):
-# easy = visible from open floor, medium = only from part of a room, hard = only from a few poses
+# easy = visible from open floor, medium = only from part of a room, hard = only from a few poses.
+# The two hard ones stand in corner pockets behind furniture (the couch and its bookcase; the fridge block
+# and a shelf) that open through a 0.45 m gap, narrower than either robot: no robot enters, so coverage
+# planning has no reason to go there, and a camera sees in only from a small fan of poses off the gap.
+# They stand at least 0.4 m from every mapped line, so the lidar's returns on them, seen through the gap
+# from farther away, survive LIVE's filter against drift (unmapped points near walls are dropped).
 targets:
   Living Room Rug:  {x: 4.6, y: 7.4, yaw_deg: 20, difficulty: easy}
   Hall Open Floor:  {x: 26.5, y: 9.5, yaw_deg: 0, difficulty: easy}
   Kitchen Island:   {x: 14.6, y: 1.35, yaw_deg: 0, difficulty: medium}
   Beside Bed:       {x: 19.4, y: 18.8, yaw_deg: 90, difficulty: medium}
-  Bathroom Tub:     {x: 9.6, y: 19.4, yaw_deg: 0, difficulty: medium}
-  Behind Fridge:    {x: 19.7, y: 0.4, yaw_deg: 90, difficulty: hard}
-  Behind Couch:     {x: 0.3, y: 4.5, yaw_deg: 90, difficulty: hard}
+  Bathroom Tub:     {x: 10.6, y: 14.2, yaw_deg: 90, difficulty: medium}
+  Behind Fridge:    {x: 19.2, y: 0.75, yaw_deg: 0, difficulty: hard}
+  Behind Couch:     {x: 0.75, y: 0.9, yaw_deg: 90, difficulty: hard}
 
 # unmapped clutter: static objects that are not in the vector map (the lidar sees them as STFs)
 clutter:
