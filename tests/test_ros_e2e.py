@@ -15,7 +15,9 @@ import sys
 import pytest
 from ros_standins import need_private_dds
 
-pytestmark = [pytest.mark.ros, pytest.mark.slow]
+# Four processes share two cores with the rest of the suite; a starved process can still miss the
+# mission's time limit, so this one test gets a single rerun (marked, reported by pytest as "rerun").
+pytestmark = [pytest.mark.ros, pytest.mark.slow, pytest.mark.flaky(reruns=1)]
 
 RUN = ["live_short", "--initial-condition", "1", "--targets", "0", "--time-limit", "300"]  # margin: timing is not
 # deterministic across processes (in process this run ends at t = 71 s)
