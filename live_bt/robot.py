@@ -10,6 +10,7 @@ from __future__ import annotations
 import enum
 import math
 from abc import ABC, abstractmethod
+from collections.abc import Callable
 from dataclasses import dataclass, field, fields
 from typing import Any
 
@@ -62,6 +63,63 @@ class NavigationHandle(ABC):
     @abstractmethod
     def cancel(self) -> None:
         """Stop pursuing the goal; status becomes CANCELLED unless already done."""
+
+
+class GoalHandle(NavigationHandle):
+    """A NavigationHandle whose owner decides the outcome: the status/reason/cancel state machine, written once.
+
+    The owner (a plugin's control loop, a fake) calls ``finish(status, reason, at)``; the first outcome stands,
+    later ones are ignored. ``cancel()`` ends a running goal as CANCELLED (reason CANCELLED) and then calls
+    ``on_cancel(handle)`` -- on every cancel, also of a goal already done, so the owner can make sure the base
+    stops (it checks whether the handle is still its current goal). ``on_finish(handle)`` runs once, when an
+    outcome ends the goal. ``lock`` (the owner's control-loop lock, if it has one) is held over ``cancel()``.
+    ``started`` / ``finished_at`` are mission times; ``now()`` stamps ``finished_at`` when ``at`` is not given.
+    ``path`` is free for the owner's planned path.
+    """
+
+    def __init__(self, goal: Pose2D, started: float = 0.0, *,
+                 on_cancel: Callable[[GoalHandle], None] | None = None,
+                 on_finish: Callable[[GoalHandle], None] | None = None,
+                 now: Callable[[], float] | None = None, lock: Any = None):
+        self.goal = goal
+        self.started = started
+        self.finished_at: float | None = None
+        self.path: Any = None
+        self._status = NavStatus.RUNNING
+        self._reason: FailureReason | None = None
+        self._on_cancel, self._on_finish, self._now, self._lock = on_cancel, on_finish, now, lock
+
+    @property
+    def status(self) -> NavStatus:
+        return self._status
+
+    @property
+    def reason(self) -> FailureReason | None:
+        return self._reason
+
+    def finish(self, status: NavStatus, reason: FailureReason | None = None, at: float | None = None) -> bool:
+        """End the goal with ``status`` (and ``reason`` for FAILED / CANCELLED); False if it had already ended."""
+        if self._status is not NavStatus.RUNNING:
+            return False
+        if status is NavStatus.RUNNING:
+            raise ValueError("a goal cannot finish as RUNNING")
+        self._status, self._reason = status, reason
+        self.finished_at = at if at is not None else (self._now() if self._now is not None else None)
+        if self._on_finish is not None:
+            self._on_finish(self)
+        return True
+
+    def cancel(self) -> None:
+        if self._lock is None:
+            self._cancel()
+        else:
+            with self._lock:
+                self._cancel()
+
+    def _cancel(self) -> None:
+        self.finish(NavStatus.CANCELLED, FailureReason.CANCELLED)
+        if self._on_cancel is not None:
+            self._on_cancel(self)
 
 
 @dataclass

@@ -11,37 +11,23 @@ from dataclasses import dataclass, field
 
 from live_bt.clock import SimClock
 from live_bt.geometry import Pose2D
-from live_bt.robot import FailureReason, NavigationHandle, NavStatus, PoseEstimate, RobotModel, RobotPlugin
+from live_bt.robot import FailureReason, GoalHandle, NavStatus, PoseEstimate, RobotModel, RobotPlugin
 
 ORIGIN = Pose2D(0.0, 0.0, 0.0)
 
 
-class FakeHandle(NavigationHandle):
-    def __init__(self, goal: Pose2D):
-        self.goal = goal
-        self._status = NavStatus.RUNNING
-        self._reason: FailureReason | None = None
-        self.cancelled = False
+class FakeHandle(GoalHandle):
+    """A GoalHandle the test (or FakeRobot's motion) ends with ``succeed()`` / ``fail(reason)``."""
 
     @property
-    def status(self) -> NavStatus:
-        return self._status
-
-    @property
-    def reason(self) -> FailureReason | None:
-        return self._reason
-
-    def cancel(self) -> None:
-        if self._status is NavStatus.RUNNING:
-            self._status = NavStatus.CANCELLED
-            self._reason = FailureReason.CANCELLED
-            self.cancelled = True
+    def cancelled(self) -> bool:
+        return self.status is NavStatus.CANCELLED
 
     def succeed(self) -> None:
-        self._status = NavStatus.SUCCEEDED
+        self.finish(NavStatus.SUCCEEDED)
 
     def fail(self, reason: FailureReason) -> None:
-        self._status, self._reason = NavStatus.FAILED, reason
+        self.finish(NavStatus.FAILED, reason)
 
 
 class FakeRobot(RobotPlugin):
@@ -98,7 +84,7 @@ class FakeRobot(RobotPlugin):
     def navigate(self, goal: Pose2D) -> FakeHandle:
         if self.current is not None:
             self.current.cancel()
-        h = FakeHandle(goal)
+        h = FakeHandle(goal, self.clock.now())
         if self.fail_next:
             h.doomed = self.fail_next.pop(0)
         self.handles.append(h)

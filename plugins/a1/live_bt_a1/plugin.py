@@ -22,6 +22,7 @@ from live_bt.detection import Detection
 from live_bt.geometry import Pose2D
 from live_bt.robot import (
     FailureReason,
+    GoalHandle,
     NavigationHandle,
     NavStatus,
     PluginContext,
@@ -92,32 +93,8 @@ class A1Params:
 LIDAR_SOURCES = ("auto", "emulated", "none")
 
 
-class A1NavigationHandle(NavigationHandle):
-    """One goal of the A1; its status is set by the plugin's control loop."""
-
-    def __init__(self, plugin: A1Plugin, goal: Pose2D, started: float):
-        self.goal = goal
-        self.started = started
-        self.path: np.ndarray | None = None
-        self._plugin = plugin
-        self._status = NavStatus.RUNNING
-        self._reason: FailureReason | None = None
-
-    @property
-    def status(self) -> NavStatus:
-        return self._status
-
-    @property
-    def reason(self) -> FailureReason | None:
-        return self._reason
-
-    def cancel(self) -> None:
-        self._plugin._cancel(self)
-
-    def _finish(self, status: NavStatus, reason: FailureReason | None = None) -> None:
-        if self._status is NavStatus.RUNNING:
-            self._status, self._reason = status, reason
-            self._plugin.outcomes[status.value if reason is None else f"{status.value}:{reason.value}"] += 1
+# The A1's goals are plain GoalHandles (the plugin's control loop finishes them); the old name stays for callers.
+A1NavigationHandle = GoalHandle
 
 
 class A1Plugin(RobotPlugin):
@@ -149,7 +126,7 @@ class A1Plugin(RobotPlugin):
                 self.emulator.close()
             raise
         self._lock = threading.RLock()
-        self._handle: A1NavigationHandle | None = None
+        self._handle: GoalHandle | None = None
         self.outcomes: Counter[str] = Counter()   # goals by outcome: "succeeded", "failed:stuck", ...
         self._failure: FailureReason | None = None
         self._link_lost_since: float | None = None
@@ -223,29 +200,33 @@ class A1Plugin(RobotPlugin):
     def navigate(self, goal: Pose2D) -> NavigationHandle:
         with self._lock:
             if self._handle is not None:
-                self._handle._finish(NavStatus.CANCELLED, FailureReason.CANCELLED)
-            handle = A1NavigationHandle(self, goal, self.clock.now())
+                self._handle.finish(NavStatus.CANCELLED, FailureReason.CANCELLED)
+            handle = GoalHandle(goal, self.clock.now(), on_cancel=self._cancelled, on_finish=self._count_outcome,
+                                now=self.clock.now, lock=self._lock)
             self._handle = handle
             self.planner.stop()
             if self._failure is not None:
-                handle._finish(NavStatus.FAILED, self._failure)
+                handle.finish(NavStatus.FAILED, self._failure)
             elif self._closed:
-                handle._finish(NavStatus.FAILED, FailureReason.COMMS_LOST)
+                handle.finish(NavStatus.FAILED, FailureReason.COMMS_LOST)
             elif self.safety.estopped:
-                handle._finish(NavStatus.CANCELLED, FailureReason.CANCELLED)
+                handle.finish(NavStatus.CANCELLED, FailureReason.CANCELLED)
             return handle
 
-    def _cancel(self, handle: A1NavigationHandle) -> None:
-        with self._lock:
-            handle._finish(NavStatus.CANCELLED, FailureReason.CANCELLED)
-            if handle is self._handle:
-                self._halt()
+    def _cancelled(self, handle: GoalHandle) -> None:
+        """``handle.cancel()`` was called (under our lock): stop the base if it is the current goal."""
+        if handle is self._handle:
+            self._halt()
+
+    def _count_outcome(self, handle: GoalHandle) -> None:
+        status, reason = handle.status, handle.reason
+        self.outcomes[status.value if reason is None else f"{status.value}:{reason.value}"] += 1
 
     def stop(self) -> None:
         """Zero at once and cancel the current goal."""
         with self._lock:
             if self._handle is not None:
-                self._handle._finish(NavStatus.CANCELLED, FailureReason.CANCELLED)
+                self._handle.finish(NavStatus.CANCELLED, FailureReason.CANCELLED)
             self._halt()
 
     def estop(self) -> None:
@@ -272,7 +253,7 @@ class A1Plugin(RobotPlugin):
         return self._failure
 
     @property
-    def current_handle(self) -> A1NavigationHandle | None:
+    def current_handle(self) -> GoalHandle | None:
         return self._handle
 
     @property
@@ -326,20 +307,20 @@ class A1Plugin(RobotPlugin):
             self._last_cmd = cmd
             self.adapter.send_velocity(*cmd, now, estop=self.safety.estopped)
 
-    def _drive(self, handle: A1NavigationHandle, est: PoseEstimate | None, now: float,
+    def _drive(self, handle: GoalHandle, est: PoseEstimate | None, now: float,
                link: bool) -> tuple[float, float, float]:
         """The planner's wish for this step, finishing the handle when it is decided."""
         p = self.params
         if self._failure is not None:
-            handle._finish(NavStatus.FAILED, self._failure)
+            handle.finish(NavStatus.FAILED, self._failure)
             self.planner.stop()
             return (0.0, 0.0, 0.0)
         if self._link_lost_since is not None and now - self._link_lost_since > p.comms_lost_timeout:
-            handle._finish(NavStatus.FAILED, FailureReason.COMMS_LOST)
+            handle.finish(NavStatus.FAILED, FailureReason.COMMS_LOST)
             self.planner.stop()
             return (0.0, 0.0, 0.0)
         if p.goal_timeout is not None and now - handle.started > p.goal_timeout:
-            handle._finish(NavStatus.FAILED, FailureReason.TIMEOUT)
+            handle.finish(NavStatus.FAILED, FailureReason.TIMEOUT)
             self.planner.stop()
             return (0.0, 0.0, 0.0)
         if est is None or now - est.stamp > p.stale_timeout or not link:
@@ -347,15 +328,15 @@ class A1Plugin(RobotPlugin):
         if handle.path is None:
             path = self._plan(est.pose, handle.goal)
             if path is None:
-                handle._finish(NavStatus.FAILED, FailureReason.UNREACHABLE)
+                handle.finish(NavStatus.FAILED, FailureReason.UNREACHABLE)
                 return (0.0, 0.0, 0.0)
             handle.path = path
             self.planner.set_path(path, handle.goal)
         cmd = self.planner.update(est.pose, now)
         if cmd.state == "reached":
-            handle._finish(NavStatus.SUCCEEDED)
+            handle.finish(NavStatus.SUCCEEDED)
         elif cmd.state == "stuck":
-            handle._finish(NavStatus.FAILED, FailureReason.STUCK)
+            handle.finish(NavStatus.FAILED, FailureReason.STUCK)
         return (cmd.vx, cmd.vy, cmd.wz)
 
     def _plan(self, start: Pose2D, goal: Pose2D) -> np.ndarray | None:

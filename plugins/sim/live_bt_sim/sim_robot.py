@@ -16,7 +16,7 @@ from live_bt_a1.carrot_planner import REACHED, STUCK, CarrotParams, CarrotPlanne
 from live_bt.detection import Detection
 from live_bt.geometry import Pose2D
 from live_bt.navgrid import NavGrid, polyline_length
-from live_bt.robot import FailureReason, NavigationHandle, NavStatus, PoseEstimate, RobotModel, RobotPlugin
+from live_bt.robot import FailureReason, GoalHandle, NavStatus, PoseEstimate, RobotModel, RobotPlugin
 from live_bt.scan import LaserScan
 
 from .camera_sim import CameraSim
@@ -31,36 +31,17 @@ from .robot_body import Body, BodyLimits
 from .truth import Event
 
 
-class SimNavigationHandle(NavigationHandle):
-    """A goal of a sim robot; the world's steps move it to SUCCEEDED, FAILED (with a reason) or CANCELLED."""
+class SimNavigationHandle(GoalHandle):
+    """A goal of a sim robot; the world's steps move it to SUCCEEDED, FAILED (with a reason) or CANCELLED.
+
+    The state machine is live_bt.robot.GoalHandle; this adds the sim's own bookkeeping (deadline, replans).
+    """
 
     def __init__(self, goal: Pose2D, robot: SimRobot, started: float):
-        self.goal = goal
-        self.started = started
-        self.finished_at: float | None = None
+        super().__init__(goal, started, on_cancel=robot._goal_ended, now=lambda: robot.sim.t)
         self.path: np.ndarray | None = None
         self.deadline = math.inf
         self.replans = 0
-        self._robot = robot
-        self._status = NavStatus.RUNNING
-        self._reason: FailureReason | None = None
-
-    @property
-    def status(self) -> NavStatus:
-        return self._status
-
-    @property
-    def reason(self) -> FailureReason | None:
-        return self._reason
-
-    def cancel(self) -> None:
-        if self._status is NavStatus.RUNNING:
-            self._finish(NavStatus.CANCELLED, FailureReason.CANCELLED, self._robot.sim.t)
-            self._robot._goal_ended(self)
-
-    def _finish(self, status: NavStatus, reason: FailureReason | None, t: float) -> None:
-        if self._status is NavStatus.RUNNING:
-            self._status, self._reason, self.finished_at = status, reason, t
 
 
 def _advance(next_t: float, period: float, t: float) -> float:
@@ -129,19 +110,19 @@ class SimRobot(RobotPlugin):
     def navigate(self, goal: Pose2D) -> SimNavigationHandle:
         t = self.sim.t
         if self._handle is not None and self._handle.status is NavStatus.RUNNING:
-            self._handle._finish(NavStatus.CANCELLED, FailureReason.CANCELLED, t)
+            self._handle.finish(NavStatus.CANCELLED, FailureReason.CANCELLED, t)
         h = SimNavigationHandle(goal, self, t)
         self._handle = h
         self._blocked_since, self._stuck_count, self._blocked_total = None, 0, 0.0
         if self._failure is not None:
-            h._finish(NavStatus.FAILED, self._failure, t)
+            h.finish(NavStatus.FAILED, self._failure, t)
             return h
         if self.comms.frozen(t):
             return h  # the goal never arrives; the handle fails as comms_lost once the silence is long enough
         est = self._pose.pose
         path = self.navgrid.plan((est.x, est.y), (goal.x, goal.y))
         if path is None:
-            h._finish(NavStatus.FAILED, FailureReason.UNREACHABLE, t)
+            h.finish(NavStatus.FAILED, FailureReason.UNREACHABLE, t)
             self.follower.stop()
             return h
         h.path = path
@@ -183,7 +164,7 @@ class SimRobot(RobotPlugin):
         self.follower.stop()
         self.sim.truth.event(Event(t, self.name, reason.value, detail, self.body.x, self.body.y))
         if self._handle is not None:
-            self._handle._finish(NavStatus.FAILED, reason, t)
+            self._handle.finish(NavStatus.FAILED, reason, t)
 
     def _step(self, t: float, dt: float) -> None:
         """One physics step: control from the estimate, motion in truth, failures, drift, sensors."""
@@ -238,19 +219,19 @@ class SimRobot(RobotPlugin):
         if h.path is None:  # sent while frozen
             return 0.0, 0.0, 0.0
         if t > h.deadline:
-            h._finish(NavStatus.FAILED, FailureReason.TIMEOUT, t)
+            h.finish(NavStatus.FAILED, FailureReason.TIMEOUT, t)
             self.follower.stop()
             return 0.0, 0.0, 0.0
         est = self._pose.pose
         cmd = self.follower.update(est, t)
         if cmd.state == REACHED:
-            h._finish(NavStatus.SUCCEEDED, None, t)
+            h.finish(NavStatus.SUCCEEDED, None, t)
             self.follower.stop()
             return 0.0, 0.0, 0.0
         if cmd.state == STUCK:
             self._stuck_count += 1
             if self._stuck_count > 2 or not self._replan(t):
-                h._finish(NavStatus.FAILED, FailureReason.STUCK, t)
+                h.finish(NavStatus.FAILED, FailureReason.STUCK, t)
                 self.follower.stop()
             return 0.0, 0.0, 0.0
         f = self.safety.brake(est, cmd.vx, cmd.vy, math.hypot(h.goal.x - est.x, h.goal.y - est.y))
@@ -262,7 +243,7 @@ class SimRobot(RobotPlugin):
             self._blocked_since = t
         self._blocked_total += self.sim.dt
         if self._blocked_total >= sp.give_up_after:
-            h._finish(NavStatus.FAILED, FailureReason.STUCK, t)
+            h.finish(NavStatus.FAILED, FailureReason.STUCK, t)
             self.follower.stop()
         elif t - self._blocked_since >= sp.replan_after and t - self._last_replan >= sp.replan_after:
             self._replan(t)
