@@ -16,6 +16,7 @@ from typing import Any
 import numpy as np
 
 from live_bt.geometry import Pose2D, wrap_angle
+from live_bt.path_following import PolylineCursor, braking_turn_rate, inside_goal, stopping_speed
 
 # Limits no configuration may exceed (Unitree A1 walking gait, with a margin below what the base accepts).
 HARDWARE_CEILINGS: dict[str, float] = {
@@ -135,11 +136,8 @@ class CarrotPlanner:
 
     # --- path -------------------------------------------------------------------------------------
     def _clear(self) -> None:
-        self._xs: list[float] = []
-        self._ys: list[float] = []
-        self._cum: list[float] = []   # arc length at each vertex
+        self._line = PolylineCursor()   # the path, its arc length and the segment reached
         self._goal: Pose2D | None = None
-        self._seg = 0
         self._state = REACHED
         self._at_goal = False
         self._mode = ""
@@ -157,7 +155,7 @@ class CarrotPlanner:
 
     @property
     def path(self) -> np.ndarray:
-        return np.column_stack([self._xs, self._ys]) if self._xs else np.zeros((0, 2))
+        return np.column_stack([self._line.xs, self._line.ys]) if len(self._line) else np.zeros((0, 2))
 
     def set_path(self, path: np.ndarray | None, goal: Pose2D) -> None:
         """Follow ``path`` ((K, 2) points in the map frame, K may be 0) to ``goal``; the goal is appended."""
@@ -171,18 +169,7 @@ class CarrotPlanner:
         last_cmd, last_time = self._last, self._last_time
         self._clear()
         self._last, self._last_time = last_cmd, last_time  # keep continuity for the acceleration limit
-        xs, ys = [], []
-        for x, y in pts.tolist():
-            if not xs or math.hypot(x - xs[-1], y - ys[-1]) > 1e-9:
-                xs.append(x)
-                ys.append(y)
-        if not xs or math.hypot(goal.x - xs[-1], goal.y - ys[-1]) > 1e-9:
-            xs.append(goal.x)
-            ys.append(goal.y)
-        cum = [0.0]
-        for i in range(1, len(xs)):
-            cum.append(cum[-1] + math.hypot(xs[i] - xs[i - 1], ys[i] - ys[i - 1]))
-        self._xs, self._ys, self._cum = xs, ys, cum
+        self._line = PolylineCursor(pts.tolist(), end=(goal.x, goal.y))
         self._goal = goal
         self._state = RUNNING
 
@@ -190,47 +177,6 @@ class CarrotPlanner:
         """Drop the path and forget the current speed: the next update returns zero at once."""
         self._clear()
         self._last = Command(0.0, 0.0, 0.0, REACHED)
-
-    # --- geometry ---------------------------------------------------------------------------------
-    def _project(self, px: float, py: float) -> tuple[float, float]:
-        """Arc length of the nearest path point within a window ahead of the current segment, and its distance.
-
-        The segment index only moves forward, so a path that comes back near itself is not short-cut.
-        """
-        xs, ys, cum = self._xs, self._ys, self._cum
-        n = len(xs)
-        if n == 1:
-            return 0.0, math.hypot(px - xs[0], py - ys[0])
-        best_s, best_d, best_i = 0.0, math.inf, self._seg
-        horizon = cum[self._seg] + 2.0 * self.params.lookahead + 1.0
-        i = self._seg
-        while i < n - 1:
-            ax, ay, bx, by = xs[i], ys[i], xs[i + 1], ys[i + 1]
-            dx, dy = bx - ax, by - ay
-            L2 = dx * dx + dy * dy
-            t = ((px - ax) * dx + (py - ay) * dy) / L2
-            t = 0.0 if t < 0.0 else (1.0 if t > 1.0 else t)
-            qx, qy = ax + t * dx, ay + t * dy
-            d = math.hypot(px - qx, py - qy)
-            if d < best_d - 1e-12:
-                best_d, best_i = d, i
-                best_s = cum[i] + t * (cum[i + 1] - cum[i])
-            if cum[i] > horizon:
-                break
-            i += 1
-        self._seg = best_i
-        return best_s, best_d
-
-    def _point_at(self, s: float) -> tuple[float, float]:
-        xs, ys, cum = self._xs, self._ys, self._cum
-        if s >= cum[-1]:
-            return xs[-1], ys[-1]
-        i = self._seg
-        while i < len(xs) - 2 and cum[i + 1] < s:
-            i += 1
-        seg_len = cum[i + 1] - cum[i]
-        t = 0.0 if seg_len <= 0 else (s - cum[i]) / seg_len
-        return xs[i] + t * (xs[i + 1] - xs[i]), ys[i] + t * (ys[i + 1] - ys[i])
 
     # --- control ----------------------------------------------------------------------------------
     def update(self, pose: Pose2D, now: float) -> Command:
@@ -248,10 +194,7 @@ class CarrotPlanner:
         goal = self._goal
         dist_goal = math.hypot(goal.x - pose.x, goal.y - pose.y)
         # hysteresis: once inside the position tolerance, stay in heading alignment unless pushed well out
-        if self._at_goal and dist_goal > 2.0 * p.goal_tolerance_xy:
-            self._at_goal = False
-        if not self._at_goal and dist_goal <= p.goal_tolerance_xy:
-            self._at_goal = True
+        self._at_goal = inside_goal(self._at_goal, dist_goal, p.goal_tolerance_xy)
 
         if self._at_goal:
             yaw_err = wrap_angle(goal.yaw - pose.yaw) if p.align_final_heading else 0.0
@@ -266,8 +209,8 @@ class CarrotPlanner:
                 return self._emit(0.0, 0.0, 0.0, dt, STUCK, hard=True)
             return self._emit(0.0, 0.0, self._turn_rate(yaw_err), dt, RUNNING)
 
-        s, cross = self._project(pose.x, pose.y)
-        cx, cy = self._point_at(s + p.lookahead)
+        s, cross = self._line.project(pose.x, pose.y, p.lookahead)
+        cx, cy = self._line.point_at(s + p.lookahead)
         # carrot in the body frame
         c, sn = math.cos(pose.yaw), math.sin(pose.yaw)
         dx, dy = cx - pose.x, cy - pose.y
@@ -275,7 +218,7 @@ class CarrotPlanner:
         bearing = math.atan2(by, bx) if (bx or by) else 0.0
         wz = self._turn_rate(bearing)
 
-        remaining = (self._cum[-1] - s) + cross  # distance still to go along the path
+        remaining = (self._line.length - s) + cross  # distance still to go along the path
         if abs(bearing) > p.turn_in_place_angle:
             self._progress("turn", remaining, abs(bearing), now)
             if self._state == STUCK:
@@ -286,7 +229,7 @@ class CarrotPlanner:
         if self._state == STUCK:
             return self._emit(0.0, 0.0, 0.0, dt, STUCK, hard=True)
         # speed that can still stop at the goal with the available deceleration (no overshoot)
-        v = min(p.max_vx, math.sqrt(2.0 * p.max_ax * max(dist_goal - 0.5 * p.goal_tolerance_xy, 0.0)))
+        v = stopping_speed(dist_goal - 0.5 * p.goal_tolerance_xy, p.max_vx, p.max_ax)
         norm = math.hypot(bx, by)
         ux, uy = (bx / norm, by / norm) if norm > 1e-12 else (1.0, 0.0)
         vx, vy = v * ux, v * uy
@@ -298,8 +241,7 @@ class CarrotPlanner:
     def _turn_rate(self, err: float) -> float:
         """Proportional yaw rate, capped so the angular deceleration limit can stop it at zero error."""
         p = self.params
-        w = min(abs(p.heading_gain * err), p.max_wz, math.sqrt(2.0 * p.max_aw * abs(err)))
-        return math.copysign(w, err)
+        return braking_turn_rate(err, p.heading_gain, p.max_wz, p.max_aw)
 
     def _progress(self, mode: str, remaining: float | None, heading_err: float | None, now: float) -> None:
         """Lack-of-progress detection: within ``stuck_timeout`` the remaining distance must reach a new best by
