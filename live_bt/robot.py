@@ -11,10 +11,11 @@ import enum
 import math
 from abc import ABC, abstractmethod
 from collections.abc import Callable
-from dataclasses import dataclass, field, fields
+from dataclasses import dataclass, field
 from typing import Any
 
 from .clock import Clock
+from .dataclass_mapping import check_fields
 from .detection import Detection
 from .geometry import Pose2D
 from .scan import LaserScan
@@ -169,10 +170,7 @@ class RobotModel:
 
 
 def _dataclass_from(dc: type, data: dict[str, Any], where: str, extra: dict[str, Any] | None = None):
-    names = {f.name for f in fields(dc)}
-    unknown = sorted(set(data) - names)
-    if unknown:
-        raise KeyError(f"unknown {where} parameter(s) {unknown}; valid: {sorted(names)}")
+    check_fields(dc, data, where)  # KeyError naming the unknown keys
     kwargs = dict(data)
     for k in ("fov", "hfov"):
         # angles are written in degrees in YAML (fov_deg is friendlier, but one spelling keeps it simple)

@@ -15,6 +15,7 @@ from typing import Any
 
 import numpy as np
 
+from live_bt.dataclass_mapping import dataclass_from_mapping
 from live_bt.geometry import Pose2D, wrap_angle
 from live_bt.path_following import PolylineCursor, braking_turn_rate, inside_goal, stopping_speed
 
@@ -92,13 +93,7 @@ class CarrotParams:
     @classmethod
     def from_dict(cls, data: dict[str, Any] | None, **defaults: Any) -> CarrotParams:
         """Build from a YAML mapping; unknown keys raise ValueError naming them. ``defaults`` sit under ``data``."""
-        data = dict(data or {})
-        names = {f.name for f in fields(cls)}
-        unknown = sorted(set(data) - names)
-        if unknown:
-            raise ValueError(f"unknown carrot planner parameter(s) {unknown}; valid: {sorted(names)}")
-        kwargs = {**defaults, **data}
-        return cls(**kwargs)
+        return dataclass_from_mapping(cls, dict(data or {}), "carrot planner", error=ValueError, defaults=defaults)
 
     @classmethod
     def from_model(cls, model: Any, **overrides: Any) -> CarrotParams:

@@ -3,27 +3,16 @@
 from __future__ import annotations
 
 import math
-from dataclasses import MISSING, fields
 from typing import Any, TypeVar
+
+from live_bt.dataclass_mapping import dataclass_from_mapping
 
 T = TypeVar("T")
 
 
 def from_mapping(cls: type[T], data: dict[str, Any] | None, where: str) -> T:
-    """``cls(**data)`` after checking the keys; ValueError names ``where`` and the offending key."""
-    if data is None:
-        data = {}
-    if not isinstance(data, dict):
-        raise ValueError(f"A1 '{where}' must be a mapping, got {type(data).__name__}")
-    names = {f.name for f in fields(cls)}
-    unknown = sorted(set(data) - names)
-    if unknown:
-        raise ValueError(f"unknown A1 '{where}' parameter(s) {unknown}; valid: {sorted(names)}")
-    missing = [f.name for f in fields(cls) if f.default is MISSING and f.default_factory is MISSING
-               and f.name not in data]
-    if missing:
-        raise ValueError(f"A1 '{where}' needs {missing}")
-    return cls(**data)
+    """``cls(**data)`` after checking the keys (live_bt.dataclass_mapping); ValueError names ``where`` and the key."""
+    return dataclass_from_mapping(cls, data, f"A1 '{where}'", error=ValueError)
 
 
 def positive(where: str, key: str, value: Any, ceiling: float | None = None) -> float:
