@@ -217,8 +217,8 @@ class RobotPlugin(ABC):
         """Stop moving now and cancel the current goal."""
 
     def healthy(self) -> bool:
-        """False once the robot has failed for good (fell, e-stopped, lost)."""
-        return True
+        """False once the robot has failed for good (fell, e-stopped, lost): by default, once ``failure()`` says why."""
+        return self.failure() is None
 
     def failure(self) -> FailureReason | None:
         """The terminal failure, if ``healthy()`` is False."""

@@ -95,9 +95,6 @@ class FakeRobot(RobotPlugin):
         if self.current is not None:
             self.current.cancel()
 
-    def healthy(self) -> bool:
-        return self.dead is None
-
     def failure(self) -> FailureReason | None:
         return self.dead
 

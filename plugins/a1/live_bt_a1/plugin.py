@@ -246,9 +246,6 @@ class A1Plugin(RobotPlugin):
             return  # the link is gone; the base's own watchdog has stopped it
         self.adapter.send_velocity(0.0, 0.0, 0.0, self.clock.now(), estop=self.safety.estopped)
 
-    def healthy(self) -> bool:
-        return self._failure is None
-
     def failure(self) -> FailureReason | None:
         return self._failure
 
@@ -312,15 +309,15 @@ class A1Plugin(RobotPlugin):
         """The planner's wish for this step, finishing the handle when it is decided."""
         p = self.params
         if self._failure is not None:
-            handle.finish(NavStatus.FAILED, self._failure)
-            self.planner.stop()
-            return (0.0, 0.0, 0.0)
-        if self._link_lost_since is not None and now - self._link_lost_since > p.comms_lost_timeout:
-            handle.finish(NavStatus.FAILED, FailureReason.COMMS_LOST)
-            self.planner.stop()
-            return (0.0, 0.0, 0.0)
-        if p.goal_timeout is not None and now - handle.started > p.goal_timeout:
-            handle.finish(NavStatus.FAILED, FailureReason.TIMEOUT)
+            failed: FailureReason | None = self._failure
+        elif self._link_lost_since is not None and now - self._link_lost_since > p.comms_lost_timeout:
+            failed = FailureReason.COMMS_LOST
+        elif p.goal_timeout is not None and now - handle.started > p.goal_timeout:
+            failed = FailureReason.TIMEOUT
+        else:
+            failed = None
+        if failed is not None:
+            handle.finish(NavStatus.FAILED, failed)
             self.planner.stop()
             return (0.0, 0.0, 0.0)
         if est is None or now - est.stamp > p.stale_timeout or not link:

@@ -122,8 +122,7 @@ class SimRobot(RobotPlugin):
         est = self._pose.pose
         path = self.navgrid.plan((est.x, est.y), (goal.x, goal.y))
         if path is None:
-            h.finish(NavStatus.FAILED, FailureReason.UNREACHABLE, t)
-            self.follower.stop()
+            self._end(h, NavStatus.FAILED, FailureReason.UNREACHABLE, t)
             return h
         h.path = path
         timeout = self.params.nav.goal_timeout or 30.0 + 4.0 * polyline_length(path) / self.model.max_linear_speed
@@ -135,9 +134,6 @@ class SimRobot(RobotPlugin):
         if self._handle is not None:
             self._handle.cancel()
         self.follower.stop()
-
-    def healthy(self) -> bool:
-        return self._failure is None
 
     def failure(self) -> FailureReason | None:
         return self._failure
@@ -154,6 +150,11 @@ class SimRobot(RobotPlugin):
     def _goal_ended(self, handle: SimNavigationHandle) -> None:
         if handle is self._handle:
             self.follower.stop()
+
+    def _end(self, h: SimNavigationHandle, status: NavStatus, reason: FailureReason | None, t: float) -> None:
+        """The current goal is decided: finish its handle and drop the follower's path."""
+        h.finish(status, reason, t)
+        self.follower.stop()
 
     def _fail(self, reason: FailureReason, t: float, detail: str = "") -> None:
         """A terminal failure: the robot stops for good and its goal fails with ``reason``."""
@@ -219,20 +220,17 @@ class SimRobot(RobotPlugin):
         if h.path is None:  # sent while frozen
             return 0.0, 0.0, 0.0
         if t > h.deadline:
-            h.finish(NavStatus.FAILED, FailureReason.TIMEOUT, t)
-            self.follower.stop()
+            self._end(h, NavStatus.FAILED, FailureReason.TIMEOUT, t)
             return 0.0, 0.0, 0.0
         est = self._pose.pose
         cmd = self.follower.update(est, t)
         if cmd.state == REACHED:
-            h.finish(NavStatus.SUCCEEDED, None, t)
-            self.follower.stop()
+            self._end(h, NavStatus.SUCCEEDED, None, t)
             return 0.0, 0.0, 0.0
         if cmd.state == STUCK:
             self._stuck_count += 1
             if self._stuck_count > 2 or not self._replan(t):
-                h.finish(NavStatus.FAILED, FailureReason.STUCK, t)
-                self.follower.stop()
+                self._end(h, NavStatus.FAILED, FailureReason.STUCK, t)
             return 0.0, 0.0, 0.0
         f = self.safety.brake(est, cmd.vx, cmd.vy, math.hypot(h.goal.x - est.x, h.goal.y - est.y))
         if f > 0.0:
@@ -243,8 +241,7 @@ class SimRobot(RobotPlugin):
             self._blocked_since = t
         self._blocked_total += self.sim.dt
         if self._blocked_total >= sp.give_up_after:
-            h.finish(NavStatus.FAILED, FailureReason.STUCK, t)
-            self.follower.stop()
+            self._end(h, NavStatus.FAILED, FailureReason.STUCK, t)
         elif t - self._blocked_since >= sp.replan_after and t - self._last_replan >= sp.replan_after:
             self._replan(t)
         return 0.0, 0.0, cmd.wz
