@@ -15,6 +15,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from live_bt.detection import Detection
+from live_bt.ros2.convert import yaw_from_quaternion  # (no rclpy import; kept importable from here)
 from live_bt.scan import LaserScan
 
 from .base_adapter import BaseAdapter, BaseStatus, Odometry
@@ -68,10 +69,6 @@ def _import_ros():
     except ImportError as exc:
         raise ImportError(f"{INSTALL_HINT} ({exc})") from exc
     return RosNode, Twist, OdometryMsg, Bool, ScanMsg, MarkerArray
-
-
-def yaw_from_quaternion(x: float, y: float, z: float, w: float) -> float:
-    return math.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
 
 
 class Ros2BaseAdapter(BaseAdapter):
