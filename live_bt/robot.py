@@ -2,7 +2,8 @@
 
 Like python-can's ``Bus``: the executive only talks to this interface; plugins register a factory
 under the ``live_bt.robots`` entry-point group and are built from the mission YAML (see plugins.py).
-Everything is non-blocking: ``navigate`` returns a handle that the behavior tree polls every tick.
+Everything is non-blocking: ``navigate`` returns a handle that the behavior tree polls every tick;
+``GoalHandle`` is the ready-made one (its owner only says when and how a goal ends).
 """
 
 from __future__ import annotations
