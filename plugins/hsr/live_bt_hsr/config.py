@@ -8,8 +8,10 @@ Defaults fit an HSR running Nav2 under the namespace ``/<robot name>``: localiza
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, fields
+from dataclasses import dataclass
 from typing import Any
+
+from live_bt.dataclass_mapping import dataclass_from_mapping
 
 POSE_TYPES = ("PoseWithCovarianceStamped", "PoseStamped")
 NAV_MODES = ("auto", "action", "topic")
@@ -57,12 +59,8 @@ class HsrParams:
 
     @classmethod
     def from_dict(cls, data: dict[str, Any] | None) -> HsrParams:
-        data = dict(data or {})
-        names = {f.name for f in fields(cls)}
-        unknown = sorted(set(data) - names)
-        if unknown:
-            raise ValueError(f"unknown HSR parameter(s) {unknown}; valid: {sorted(names)}")
-        return cls(**data)
+        """Build from the mission YAML's ``params``; unknown keys (or a non-mapping) raise ValueError naming them."""
+        return dataclass_from_mapping(cls, data, "HSR", error=ValueError)
 
     def resolved_namespace(self, robot: str) -> str:
         ns = f"/{robot}" if self.namespace is None else self.namespace

@@ -50,7 +50,30 @@ class GoalRecord:
     handle: Any = field(default=None, repr=False)   # action path: the rclpy ClientGoalHandle
 
 
-class TopicNavigator:
+class GoalBook:
+    """What both navigators share: the recent goals, and send / cancel as requests that ``tick()`` carries out."""
+
+    ros: Any
+    goals: list[GoalRecord]
+
+    def send(self, pose: Pose2D, stamp: float) -> GoalRecord:
+        rec = GoalRecord(pose, stamp)
+        with self.ros.lock:
+            self.goals = [g for g in self.goals if g.status not in TERMINAL][-8:] + [rec]
+        self.tick()
+        return rec
+
+    def cancel(self, rec: GoalRecord) -> None:
+        with self.ros.lock:
+            rec.cancel_requested = True
+        self.tick()
+
+    def tick(self) -> None:
+        """Send what is pending (goals, cancel requests) once the navigator can take it."""
+        raise NotImplementedError
+
+
+class TopicNavigator(GoalBook):
     """goal_pose + GoalStatusArray + CancelGoal (see the module docstring)."""
 
     def __init__(self, ros, params):
@@ -67,18 +90,6 @@ class TopicNavigator:
         self.known_ids: set[bytes] = set()
         self.goals: list[GoalRecord] = []
         self.status_messages = 0
-
-    def send(self, pose: Pose2D, stamp: float) -> GoalRecord:
-        rec = GoalRecord(pose, stamp)
-        with self.ros.lock:
-            self.goals = [g for g in self.goals if g.status not in TERMINAL][-8:] + [rec]
-        self.tick()
-        return rec
-
-    def cancel(self, rec: GoalRecord) -> None:
-        with self.ros.lock:
-            rec.cancel_requested = True
-        self.tick()
 
     def tick(self) -> None:
         """Publish goals once the navigator listens; send pending cancels once the service is there."""
@@ -119,7 +130,7 @@ class TopicNavigator:
         self.tick()
 
 
-class ActionNavigator:
+class ActionNavigator(GoalBook):
     """Nav2's NavigateToPose action through rclpy's ActionClient (needs nav2_msgs)."""
 
     def __init__(self, ros, params):
@@ -130,18 +141,6 @@ class ActionNavigator:
         self._Goal = NavigateToPose.Goal
         self.client = ActionClient(ros.node, NavigateToPose, params.action_name)
         self.goals: list[GoalRecord] = []
-
-    def send(self, pose: Pose2D, stamp: float) -> GoalRecord:
-        rec = GoalRecord(pose, stamp)
-        with self.ros.lock:
-            self.goals = [g for g in self.goals if g.status not in TERMINAL][-8:] + [rec]
-        self.tick()
-        return rec
-
-    def cancel(self, rec: GoalRecord) -> None:
-        with self.ros.lock:
-            rec.cancel_requested = True
-        self.tick()
 
     def tick(self) -> None:
         with self.ros.lock:

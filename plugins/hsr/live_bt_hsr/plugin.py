@@ -18,7 +18,7 @@ from live_bt.detection import Detection
 from live_bt.geometry import Pose2D
 from live_bt.robot import (
     FailureReason,
-    NavigationHandle,
+    GoalHandle,
     NavStatus,
     PluginContext,
     PoseEstimate,
@@ -31,16 +31,13 @@ from .config import HsrParams
 from .nav_bridge import ABORTED, CANCELED, SUCCEEDED, GoalRecord, make_navigator
 
 
-class HsrNavigationHandle(NavigationHandle):
+class HsrNavigationHandle(GoalHandle):
     """One goal sent to the navigator; ``status`` is worked out from the navigator's reports on each read."""
 
     def __init__(self, robot: HsrRobot, goal: Pose2D, record: GoalRecord, started: float):
-        self.goal = goal
+        super().__init__(goal, started, now=robot.clock.now)
         self._robot = robot
         self.record = record
-        self.started = started
-        self._status = NavStatus.RUNNING
-        self._reason: FailureReason | None = None
 
     @property
     def status(self) -> NavStatus:
@@ -54,18 +51,13 @@ class HsrNavigationHandle(NavigationHandle):
         return self._reason
 
     def cancel(self) -> None:
-        if self._status is NavStatus.RUNNING:
+        """Cancelled by the caller: one cancel request goes to the navigator, only if the goal was still running."""
+        if self.finish(NavStatus.CANCELLED, FailureReason.CANCELLED):
             self._robot._nav.cancel(self.record)
-            self._status = NavStatus.CANCELLED
-            self._reason = FailureReason.CANCELLED
 
     def cancel_replaced(self) -> None:
         """A new goal replaces this one: the navigator preempts it itself, so no cancel request is sent."""
-        if self._status is NavStatus.RUNNING:
-            self._finish(NavStatus.CANCELLED, FailureReason.CANCELLED)
-
-    def _finish(self, status: NavStatus, reason: FailureReason | None = None) -> None:
-        self._status, self._reason = status, reason
+        self.finish(NavStatus.CANCELLED, FailureReason.CANCELLED)
 
 
 class HsrRobot(RobotPlugin):
@@ -181,21 +173,21 @@ class HsrRobot(RobotPlugin):
         with self.ros.lock:
             failure, status = self._failure, handle.record.status
         if failure is not None:
-            handle._finish(NavStatus.FAILED, failure)
+            handle.finish(NavStatus.FAILED, failure)
         elif status == SUCCEEDED:
-            handle._finish(NavStatus.SUCCEEDED)
+            handle.finish(NavStatus.SUCCEEDED)
         elif status == ABORTED:
-            handle._finish(NavStatus.FAILED, FailureReason.UNREACHABLE)
+            handle.finish(NavStatus.FAILED, FailureReason.UNREACHABLE)
         elif status == CANCELED:
-            handle._finish(NavStatus.FAILED, FailureReason.CANCELLED)   # cancelled by someone else
+            handle.finish(NavStatus.FAILED, FailureReason.CANCELLED)   # cancelled by someone else
         elif status is None and now - handle.started > self.params.goal_ack_timeout:
             self.ros.log(f"{self.name}: the navigator did not take the goal within "
                          f"{self.params.goal_ack_timeout} s", "error")
             self._nav.cancel(handle.record)
-            handle._finish(NavStatus.FAILED, FailureReason.COMMS_LOST)
+            handle.finish(NavStatus.FAILED, FailureReason.COMMS_LOST)
         elif self.params.goal_timeout is not None and now - handle.started > self.params.goal_timeout:
             self._nav.cancel(handle.record)
-            handle._finish(NavStatus.FAILED, FailureReason.TIMEOUT)
+            handle.finish(NavStatus.FAILED, FailureReason.TIMEOUT)
 
     def _check_comms(self, now: float) -> None:
         with self.ros.lock:
