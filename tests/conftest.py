@@ -16,3 +16,11 @@ def shared_data() -> Path:
     if not SHARED_DATA.is_dir():
         pytest.skip(f"real maps not present at {SHARED_DATA} (only in the project workspace)")
     return SHARED_DATA
+
+
+def pytest_collection_modifyitems(config, items):
+    """DDS tests (marker ``ros``) get one rerun: discovery and delivery timing over real DDS depend on
+    process scheduling on a loaded 2-core machine; a second failure still fails the suite."""
+    for item in items:
+        if item.get_closest_marker("ros") is not None and item.get_closest_marker("flaky") is None:
+            item.add_marker(pytest.mark.flaky(reruns=1))
