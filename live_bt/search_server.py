@@ -56,6 +56,7 @@ class ServerConfig:
     match_radius: float = 1.5          # a detection naming a class is matched to the nearest target within this
     plan_seed: int = 0
     distance_reuse: float = 0.5        # a robot's path-distance field is reused while it stays within this (m)
+    region_reach: float = 1.0          # a region's path distance is that of the nearest free cell within this (m)
 
     def __post_init__(self) -> None:
         if self.setting not in SETTINGS:
@@ -258,9 +259,9 @@ class SearchServer:
         if not candidates:
             return None
         dist = self._path_distances(robot, pose, candidates)
-        for d, region in sorted(zip(dist, candidates), key=lambda p: p[0]):
-            if not np.isfinite(d):
-                break
+        # nearest first; a region with no reachable cell around it (an object in a pocket no robot enters)
+        # comes last but is still tried: a viewpoint outside the pocket may see it
+        for _d, region in sorted(zip(dist, candidates), key=lambda p: p[0]):
             region.no_viewpoint = False
             view = self._viewpoint_for(region, rec.spec, pose)
             if view is None:
@@ -286,11 +287,17 @@ class SearchServer:
         rr, cc = np.asarray(rr), np.asarray(cc)
         h, w = field_.shape
         out = np.full(len(xy), np.inf)
+        near = max(1, int(round(0.4 / self.grid.resolution)))
+        far = max(near, int(round(self.config.region_reach / self.grid.resolution)))
         for i, (r, c) in enumerate(zip(rr, cc)):
-            # a region sits on an obstacle: take the best free cell around it
-            r0, r1, c0, c1 = max(r - 4, 0), min(r + 5, h), max(c - 4, 0), min(c + 5, w)
-            if r0 < r1 and c0 < c1:
-                out[i] = float(np.min(field_[r0:r1, c0:c1]))
+            # a region sits on an obstacle: the nearest free cell around it (within 0.4 m, so not across a
+            # wall); in a pocket no robot enters, within region_reach
+            for k in (near, far):
+                r0, r1, c0, c1 = max(r - k, 0), min(r + k + 1, h), max(c - k, 0), min(c + k + 1, w)
+                if r0 < r1 and c0 < c1:
+                    out[i] = float(np.min(field_[r0:r1, c0:c1]))
+                if np.isfinite(out[i]):
+                    break
         return out
 
     def _viewpoint_for(self, region: TeamRegion, spec, pose: Pose2D) -> Pose2D | None:

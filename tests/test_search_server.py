@@ -265,3 +265,23 @@ def test_region_unreachable_for_one_robot_stays_open_for_the_other():
     assert server.registry.available() and server.registry.all()[0].state == OPEN
     offer = server.offer_region("a1", Pose2D(2, 2.5, 0))
     assert offer is not None and offer.pose.x < 6.0
+
+
+class PocketWorld(FakeWorld):
+    """The left room has a 0.45 m pocket (too narrow for any robot) open towards the room."""
+
+    def __init__(self):
+        super().__init__()
+        extra = np.array([(3.0, 0.0, 3.0, 1.0), (3.45, 0.0, 3.45, 1.0)], dtype=float)
+        self.map = VectorMap(np.vstack([self.map.segments, extra]), "pocket")
+
+
+def test_region_in_a_pocket_no_robot_enters_is_offered_from_outside():
+    team = [RobotSpec("a1", Pose2D(1, 3, 0), 0.5, 0.25)]
+    server = SearchServer(PocketWorld(), team, ServerConfig(live=True), SimClock(), targets=["left"])
+    server.observe("a1", est(1, 3), [], [Region("p", 3.22, 0.3)], [])
+    offer = server.offer_region("a1", Pose2D(1, 3, 0))
+    assert offer is not None
+    # the viewpoint is outside the pocket, above its mouth, looking down into it
+    assert offer.pose.y > 1.0 and 2.5 < offer.pose.x < 4.0
+    assert abs(math.remainder(offer.pose.yaw - math.atan2(0.3 - offer.pose.y, 3.22 - offer.pose.x), 2 * math.pi)) < 0.1
