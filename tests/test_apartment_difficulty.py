@@ -221,3 +221,31 @@ def _point_segments(p, seg):
     ab = b - a
     t = np.clip(np.einsum("ij,ij->i", p - a, ab) / np.maximum(np.einsum("ij,ij->i", ab, ab), 1e-12), 0, 1)
     return np.hypot(*(a + t[:, None] * ab - p).T)
+
+
+def test_lidar_cpp_plan_passes_hard_targets_that_only_its_lidar_sees(world):
+    """The experiment's premise on a real plan (IC1): the Lidar CPP paths do not look into the hiding places,
+    a camera facing the direction of travel never sees a hard target, but the lidar gets returns on each
+    that LIVE can make an inspection region of."""
+    from live_bt.coverage import RobotSpec, plan_coverage
+    from live_bt.robot import CameraModel
+
+    ic = world.initial_conditions[0]
+    team = [RobotSpec("a1", ic["a1"], 0.5, 0.3, camera=CameraModel(hfov=math.radians(69.0))),
+            RobotSpec("hsr", ic["hsr"], 0.3, 0.25, camera=CameraModel(hfov=CAMERA_HFOV))]
+    plan = plan_coverage(world.static_grid(0.05), team, "lidar_cpp", seed=0)
+    assert plan.coverage >= 0.99
+    params = VisibilityParams()
+    for name, t in world.targets.items():
+        if t.difficulty != "hard":
+            continue
+        occ, poly = world.all_segments([name]), world.target_polygon(name)
+        camera_frames = lidar_poses = 0
+        for robot in team:
+            pts = _densify(plan.plans[robot.name].path, 0.1)
+            heading = np.arctan2(*np.diff(pts, axis=0).T[::-1])
+            f = visible_fraction(np.column_stack([pts[1:], heading]), poly, occ, params, hfov=robot.camera.hfov)
+            camera_frames += int((f >= params.min_visible).sum())
+            lidar_poses += int((lidar_sightings(world, name, pts[::5]) >= 2).sum())
+        assert camera_frames == 0, name
+        assert lidar_poses >= 3, name
