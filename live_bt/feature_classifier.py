@@ -15,7 +15,8 @@ Invalid readings and readings at min or max range are dropped first.
 
 EnML classifies with the pose its scan matching just optimised, so its scan and map agree to within
 sensor noise. A raw odometry-like estimate does not; with ``refine_pose`` the classifier first aligns
-the scan to the map lines (a few point-to-line Gauss-Newton steps), then labels the points.
+the scan to the map lines (a few point-to-line Gauss-Newton steps, in up to ``refine_rounds`` rounds that
+cast the map again from the aligned pose), then labels the points.
 """
 
 from __future__ import annotations
@@ -42,7 +43,7 @@ _SIGMA_S = 0.05 ** 2
 _LTF_MAX_DISTANCE = 0.2
 _STF_MAX_DISTANCE = 0.15
 _LIMIT_EPS = 1e-4
-_NOT_FLOAT = ("history", "neighbour_beams", "refine_iterations", "refine_pose")
+_NOT_FLOAT = ("history", "neighbour_beams", "refine_iterations", "refine_pose", "refine_rounds")
 
 
 def threshold_for_distance(distance: float, sigma_s: float) -> float:
@@ -77,6 +78,7 @@ class ClassifierParams:
     refine_pose: bool = True                  # align the scan to the map lines before classifying
     refine_gate: float = 0.6                  # m: points this close to a map line steer the alignment
     refine_iterations: int = 5
+    refine_rounds: int = 3                    # re-cast the map from the aligned pose and align again, up to this often
     refine_max_shift: float = 0.75            # m: a larger correction is distrusted (estimate kept)
     refine_max_turn: float = 0.15             # rad: likewise
 
@@ -92,6 +94,9 @@ class ClassifierParams:
         if int(self.refine_iterations) != self.refine_iterations or self.refine_iterations < 0:
             raise InputError(f"must be an integer >= 0, got {self.refine_iterations}", key="refine_iterations")
         self.refine_iterations = int(self.refine_iterations)
+        if int(self.refine_rounds) != self.refine_rounds or self.refine_rounds < 1:
+            raise InputError(f"must be an integer >= 1, got {self.refine_rounds}", key="refine_rounds")
+        self.refine_rounds = int(self.refine_rounds)
         for key in ("keyframe_interval", "keyframe_distance", "keyframe_angle", "min_match_age", "refine_gate",
                     "refine_max_shift", "refine_max_turn"):
             if not getattr(self, key) >= 0:
@@ -207,10 +212,15 @@ class FeatureClassifier:
         if len(beams) and len(self.segments):
             predicted, index = self._cast(pose, pose.yaw + scan.angles, hi)
             if p.refine_pose and p.refine_iterations:
-                refined = self._refine(pose, local, beams, index)
-                if refined is not None:
+                for _ in range(p.refine_rounds):
+                    refined = self._refine(pose, used, local, beams, index)
+                    if refined is None:
+                        break
+                    step = refined.distance_to(used) + abs(math.remainder(refined.yaw - used.yaw, 2 * math.pi))
                     used = refined
                     predicted, index = self._cast(used, used.yaw + scan.angles, hi)
+                    if step < 1e-3:
+                        break
             points = used.transform_points(local)
             dist, _, _ = self._best_lines(points, beams, index, len(ranges))
             labels[np.exp(-dist * dist / p.sigma_s) > p.ltf_threshold] = LTF
@@ -235,19 +245,25 @@ class FeatureClassifier:
         out[index[beams] < 0] = np.nan
         return out
 
-    def _refine(self, pose: Pose2D, local: np.ndarray, beams: np.ndarray, index: np.ndarray) -> Pose2D | None:
-        """Point-to-line Gauss-Newton alignment of the scan to the map lines its beams correspond to.
+    def _refine(self, pose: Pose2D, start: Pose2D, local: np.ndarray, beams: np.ndarray, index: np.ndarray
+                ) -> Pose2D | None:
+        """Point-to-line Gauss-Newton alignment of the scan to the map lines its beams correspond to
+        (``index``: the lines hit by a ray cast from ``start``), starting from ``start``.
 
         Minimises sum_j w_j (n_j . T p_j - c_j)^2 over T = (x, y, yaw), with Cauchy weights and only points
         within ``refine_gate`` of their line; directions the scan does not constrain (a corridor's axis)
-        get no correction. Returns None when too few points agree or the correction is implausibly large."""
+        get no correction. The correspondences of a cast from a pose a few decimetres off are wrong near
+        corners and door jambs, hence the caller's rounds (cast again from the result, align again).
+        Returns None when too few points agree or the correction from the estimate ``pose`` is
+        implausibly large."""
         p = self.params
         x, y, yaw, ok = _refine_kernel(np.ascontiguousarray(local), beams.astype(np.int64), index, self._normal,
                                        self._offset, self.segments, self._degenerate, p.neighbour_beams,
-                                       pose.x, pose.y, pose.yaw, p.refine_gate, p.refine_iterations)
+                                       start.x, start.y, start.yaw, p.refine_gate, p.refine_iterations)
         if not ok:
             return None
-        if math.hypot(x - pose.x, y - pose.y) > p.refine_max_shift or abs(yaw - pose.yaw) > p.refine_max_turn:
+        if (math.hypot(x - pose.x, y - pose.y) > p.refine_max_shift
+                or abs(math.remainder(yaw - pose.yaw, 2 * math.pi)) > p.refine_max_turn):
             return None
         return Pose2D(x, y, math.remainder(yaw, 2 * math.pi))
 

@@ -1,11 +1,14 @@
 """Inspection regions (paper section II-B.3): STFs pooled and filtered into places the camera should see.
 
 Per classified scan: (1) pool the STFs within ``max_range`` of the sensor (farther ones suffer most from
-heading drift, and will be seen again closer) on a grid of ``pool_radius`` (one point per cell, with its count);
-(2) drop pooled STFs within ``ltf_distance`` of an LTF of the same scan (localization drift makes wall
-points look unmapped). Drift of 10-20 cm can push a whole wall past the LTF threshold, leaving no LTF
-of it to be near, so by default the scan's expected map returns (where the ray cast says its LTFs
-should be) count as LTF evidence too (``use_expected``); (3) drop those inside camera-seen cells.
+heading drift, and will be seen again closer) on a grid of ``pool_radius`` (one point per cell, with its
+count), leaving out those on a teammate's body (``teammate_radius`` around the other robots' positions);
+(2) the paper's drift filter: drop pooled STFs within ``ltf_distance`` of an LTF *point*, the LTFs of this
+scan and of the ``ltf_scans`` - 1 scans before it (a cKDTree over them). A pose error turns wall points
+into STFs next to the wall's LTFs (of this scan, or of a recent one when this one lost the whole wall),
+while an unmapped object's points lie next to LTFs only where it touches a wall; ``use_expected`` also
+counts the scan's expected map returns (ray cast) as LTFs, which measures to whole map lines instead and
+hides objects standing near furniture; (3) drop those inside camera-seen cells.
 
 What remains feeds persistent regions: each pooled point joins the nearest live region within
 ``association_radius`` or starts a new one. A region is offered once its ``support`` (STF points
@@ -18,12 +21,14 @@ from __future__ import annotations
 
 import enum
 import math
+from collections import deque
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field, fields
 from typing import Any
 
 import numpy as np
 from numba import njit
+from scipy.spatial import cKDTree
 
 from .errors import InputError
 from .feature_classifier import LTF, STF, Classification
@@ -73,8 +78,14 @@ class RegionParams:
     """Pooling and filtering distances (m), support needed to offer a region, and expiry (s)."""
 
     pool_radius: float = 0.2
-    ltf_distance: float = 0.35
-    use_expected: bool = True
+    # pooled STFs this close to an LTF point are drift (paper II-B.3). Measured on the apartment bench subset
+    # (9 live trials): the scan-aligned poses are off by < 1.4 cm in 99.9% of scans; the drift STFs left come
+    # from the rare misaligned scans, 0.2-0.4 m off, which no distance that keeps objects near furniture
+    # removes (0.05 -> 0.2 m drops 150 -> 142 of them); an object's own edge points next to a wall are LTFs,
+    # so a larger distance also hides a suitcase in a 0.54 m slot. Unaligned 10-20 cm drift needs 0.25 m.
+    ltf_distance: float = 0.1
+    ltf_scans: int = 5              # the LTF points of this many latest scans (this one included) count
+    use_expected: bool = False      # also count the expected map returns as LTFs (distance to map lines)
     max_range: float = 6.0          # STFs farther from the sensor are left for a closer look (drift grows with range)
     teammate_radius: float = 0.6    # STFs this close to a teammate's position are its body, not an object
     association_radius: float = 0.6
@@ -88,6 +99,9 @@ class RegionParams:
         for key in ("ltf_distance", "teammate_radius"):
             if getattr(self, key) < 0:
                 raise InputError(f"must be >= 0, got {getattr(self, key)}", key=key)
+        if int(self.ltf_scans) != self.ltf_scans or self.ltf_scans < 1:
+            raise InputError(f"must be an integer >= 1, got {self.ltf_scans}", key="ltf_scans")
+        self.ltf_scans = int(self.ltf_scans)
         if int(self.min_support) != self.min_support or self.min_support < 1:
             raise InputError(f"must be an integer >= 1, got {self.min_support}", key="min_support")
         self.min_support = int(self.min_support)
@@ -145,6 +159,7 @@ class InspectionRegions:
         self._next = 0
         self._alias: dict[str, str] = {}             # source region id -> our region id
         self._source_support: dict[str, int] = {}    # latest support reported by each source region
+        self._recent_ltf: deque[np.ndarray] = deque(maxlen=self.params.ltf_scans)  # LTF points per scan
 
     # ------------------------------------------------------------------ access
     @property
@@ -207,14 +222,14 @@ class InspectionRegions:
             mates = np.ascontiguousarray(np.asarray(teammates, dtype=np.float64).reshape(-1, 2))
             stf = stf[~_any_within(np.ascontiguousarray(stf), mates, p.teammate_radius)]
         pooled, counts = pool_points(stf, p.pool_radius)
+        ltf = classification.of(LTF)
+        expected = getattr(classification, "expected", None)
+        if p.use_expected and expected is not None:
+            ltf = np.vstack([ltf, expected[np.isfinite(expected[:, 0])]])
+        self._recent_ltf.append(ltf)
         if len(pooled) and p.ltf_distance > 0:
-            ltf = classification.of(LTF)
-            expected = getattr(classification, "expected", None)
-            if p.use_expected and expected is not None:
-                ltf = np.vstack([ltf, expected[np.isfinite(expected[:, 0])]])
-            if len(ltf):
-                keep = ~_any_within(np.ascontiguousarray(pooled), np.ascontiguousarray(ltf), p.ltf_distance)
-                pooled, counts = pooled[keep], counts[keep]
+            near = self.near_ltf(pooled)
+            pooled, counts = pooled[~near], counts[~near]
         if len(pooled) and camera_seen_fn is not None:
             keep = ~np.asarray(camera_seen_fn(pooled), dtype=bool)
             pooled, counts = pooled[keep], counts[keep]
@@ -222,6 +237,15 @@ class InspectionRegions:
             self._add_support(float(xy[0]), float(xy[1]), int(n), now)
         self.retire(camera_seen_fn, now)
         return self.offered()
+
+    def near_ltf(self, xy: np.ndarray) -> np.ndarray:
+        """Whether each (N, 2) point lies within ``ltf_distance`` of an LTF point of the recent scans."""
+        pts = [a for a in self._recent_ltf if len(a)]
+        if not pts or not len(xy):
+            return np.zeros(len(xy), dtype=bool)
+        d, _ = cKDTree(np.vstack(pts)).query(np.asarray(xy, dtype=np.float64), k=1,
+                                             distance_upper_bound=self.params.ltf_distance)
+        return d <= self.params.ltf_distance
 
     def retire(self, camera_seen_fn: CameraSeenFn | None, now: float) -> None:
         """Mark live regions seen by a camera as inspected and open ones without support lately as expired."""

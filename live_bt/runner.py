@@ -191,6 +191,7 @@ class MissionRun:
         self.server.initial_plans()
         self.log = RunLog(world)
         self.runtimes: list[RobotRuntime] = []
+        team_poses: dict[str, Pose2D] = {}          # each runtime's latest pose, for its teammates' trackers
         live = mission.live
         for entry in mission.team:
             wpm = WaypointManager(live["min_priority_interval"], live["skip_observed"],
@@ -199,7 +200,8 @@ class MissionRun:
             tree = build_tree(mission.tree, ctx)
             classifier, regions = _perception(mission, world, entry.name)
             self.runtimes.append(RobotRuntime(entry.name, self.plugins[entry.name], ctx, tree, self.server, self.log,
-                                              classifier, regions, _sim_truth_pose(self.context, entry.name)))
+                                              classifier, regions, _sim_truth_pose(self.context, entry.name),
+                                              team_poses))
         self.next_perception = 0.0
         self.end_reason: str | None = None
         self.ticks = 0

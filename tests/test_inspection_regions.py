@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 from test_feature_classifier import ROOM, box, simulate_scan
 
+from live_bt.errors import InputError
 from live_bt.feature_classifier import LTF, STF, Classification, ClassifierParams, FeatureClassifier
 from live_bt.fov import camera_triangle
 from live_bt.geometry import Pose2D
@@ -80,7 +81,10 @@ def test_pose_error_wall_points_are_removed_by_the_ltf_distance_filter():
             e, th = rng.uniform(0.1, 0.2), rng.uniform(0, 2 * math.pi)
             truth.append(p)
             est.append(Pose2D(p.x + e * math.cos(th), p.y + e * math.sin(th), p.yaw + rng.uniform(-1, 1) * 0.017))
-        filtered, unfiltered = InspectionRegions(), InspectionRegions(RegionParams(ltf_distance=0.0))
+        # without alignment the filter must reach past the drift: the paper's filter at 0.25 m (the default,
+        # 0.1 m, is sized for aligned scans; see RegionParams)
+        filtered = InspectionRegions(RegionParams(ltf_distance=0.25))
+        unfiltered = InspectionRegions(RegionParams(ltf_distance=0.0))
         wall_non_ltf = wall_stf = 0
         drive.classifier = None
         # the classifier takes the estimate as it is (no alignment), as the paper's filter assumes
@@ -107,6 +111,25 @@ def test_a_suitcase_against_a_wall_survives_the_ltf_distance_filter():
     drive(world, ROOM, poses, np.random.default_rng(0), regions)
     (r,) = regions.offered()
     assert abs(r.y - 4.5) < 0.2 and 0.2 < r.x < 0.6
+
+
+def test_a_suitcase_in_a_slot_beside_mapped_furniture_becomes_a_region():
+    # results.md cause 1: a mapped block ("fridge", x 8.66-9.46) leaves a 0.54 m slot to the wall x = 10; a
+    # 0.35 m-wide suitcase stands in it, its face 0.125 m inside. Its edge points are LTFs of the walls beside
+    # it (eq. 2), so a filter much wider than the aligned scans' residual drift removes all of it (the old
+    # default, 0.35 m); the paper's filter at the default distance keeps its middle.
+    fridge = box(9.06, 0.4, 0.8, 0.8)
+    static = np.vstack([ROOM, fridge])
+    world = np.vstack([static, box(9.73, 0.4, 0.55, 0.35, yaw=math.pi / 2)])
+    poses = [Pose2D(9.7, 3.0, -1.57), Pose2D(9.3, 2.6, -1.4), Pose2D(9.8, 2.2, -1.6), Pose2D(9.5, 3.4, -1.5),
+             Pose2D(9.0, 2.8, -1.2)]
+    regions, wide = InspectionRegions(), InspectionRegions(RegionParams(ltf_distance=0.35))
+    drive.classifier = FeatureClassifier(static)
+    for (c, _idx), t in zip(drive(world, static, poses, np.random.default_rng(0), regions), range(len(poses))):
+        wide.update(c, None, float(t))
+    (r,) = regions.offered()
+    assert abs(r.x - 9.73) < 0.15 and 0.5 < r.y < 0.8
+    assert wide.offered() == []
 
 
 def _ahg_edges(nav_path, vmap, spacing=0.75, clearance=0.35):
@@ -193,9 +216,10 @@ def test_support_expiry_revival_claims_and_filters():
     regions.update(_classification(stf=[[2.02, 2.01]]), None, 1.0)
     (r,) = regions.offered()
     assert r.support == 3 and r.first_seen == 0.0 and r.last_seen == 1.0
-    # STFs next to an LTF, or next to where the map expects a return, are not evidence
+    # STFs next to an LTF point of this scan, or of a scan just before, are not evidence
     regions.update(_classification(stf=[[5.0, 5.0]], ltf=[[5.1, 5.0]]), None, 1.5)
-    regions.update(_classification(stf=[[7.0, 7.0]], expected=np.array([[7.2, 7.0]])), None, 1.5)
+    regions.update(_classification(ltf=[[7.2, 7.0]]), None, 1.5)
+    regions.update(_classification(stf=[[7.0, 7.0]]), None, 1.5)
     assert len(regions.regions) == 1
     # nor are STFs a camera has already seen
     regions.update(_classification(stf=[[9.0, 9.0]] * 5), lambda xy: xy[:, 0] > 8.5, 1.6)
@@ -219,6 +243,25 @@ def test_support_expiry_revival_claims_and_filters():
     assert regions.release_all("robot_a") == [r] and r.state == "open" and r.claimed_by is None
     regions.mark_inspected(r.id)
     assert r.state == "inspected" and regions.offered() == []
+
+
+def test_the_drift_filter_measures_to_recent_ltf_points_not_to_map_lines():
+    regions = InspectionRegions(RegionParams(ltf_distance=0.3, ltf_scans=2, min_support=1))
+    regions.update(_classification(ltf=[[1.0, 1.0]]), None, 0.0)
+    regions.update(_classification(stf=[[1.2, 1.0]]), None, 0.1)      # next to the last scan's LTF
+    assert regions.regions == []
+    regions.update(_classification(), None, 0.2)
+    regions.update(_classification(stf=[[1.2, 1.0]]), None, 0.3)      # that LTF is 3 scans old now
+    assert len(regions.offered()) == 1
+    # where the map expects a return is no LTF, unless use_expected (distance to map lines) is asked for
+    stf, expected = [[5.0, 5.0]], np.array([[5.08, 5.0]])
+    plain, lines = InspectionRegions(RegionParams(min_support=1)), InspectionRegions(
+        RegionParams(min_support=1, use_expected=True))
+    plain.update(_classification(stf=stf, expected=expected), None, 0.0)
+    lines.update(_classification(stf=stf, expected=expected), None, 0.0)
+    assert len(plain.offered()) == 1 and lines.offered() == []
+    with pytest.raises(InputError, match="ltf_scans"):
+        RegionParams.from_dict({"ltf_scans": 0}, "mission.yaml:12")
 
 
 def test_merge_fuses_trackers_without_double_counting():
@@ -319,7 +362,6 @@ def test_fallback_dijkstra_matches_the_navgrid_distance_field():
 
 
 def test_viewpoint_parameters_are_checked():
-    from live_bt.errors import InputError
     from live_bt.region_selection import ViewpointParams
 
     assert ViewpointParams.from_dict({"standoff": 2.0, "angles": 16}).angles == 16
@@ -344,3 +386,68 @@ def test_an_unreachable_viewpoint_is_not_a_missing_one():
     assert region.no_viewpoint is False                          # a robot in that room could see it
     assert nearest_region([region], (2.0, 3.0), ng, cam, closed) is None
     assert priority_waypoint(region, ng, cam, closed, robot_xy=(8.0, 3.0)) is not None
+
+
+# ----------------------------------------------------------------------------- in the robot runtime
+class _ScanningRobot:
+    """A still robot whose lidar sees ``world`` (segments) from ``true_pose``; its estimate is ``estimate``."""
+
+    def __init__(self, world, true_pose, estimate):
+        from live_bt.robot import RobotModel
+
+        self.model, self.world, self.true_pose, self.estimate = RobotModel(), world, true_pose, estimate
+        self.rng, self.t = np.random.default_rng(5), 0.0
+
+    def pose(self):
+        from live_bt.robot import PoseEstimate
+
+        self.t += 1.0
+        return PoseEstimate(self.estimate, self.t)
+
+    def scan(self):
+        return simulate_scan(self.world, self.true_pose, self.rng, stamp=self.t)[0]
+
+    def detections(self):
+        return []
+
+
+class _Server:
+    def __init__(self):
+        self.fovs = []
+
+    def camera_seen(self, xy):
+        return np.zeros(len(xy), dtype=bool)
+
+    def observe(self, robot, estimate, fovs, regions, detections):
+        self.fovs.append(fovs)
+
+
+def _runtime(robot, team_poses=None, name="a"):
+    from types import SimpleNamespace
+
+    from live_bt.mission.robot_runtime import RobotRuntime
+
+    log = SimpleNamespace(scan=lambda *a: None, pose=lambda *a: None, detection=lambda *a: None)
+    ctx = SimpleNamespace(waypoints=SimpleNamespace(ready_for_priority=lambda now: False), failed=False)
+    server = _Server()
+    rt = RobotRuntime(name, robot, ctx, None, server, log, FeatureClassifier(ROOM), InspectionRegions(),
+                      team_poses=team_poses)
+    return rt, server
+
+
+def test_runtime_drops_teammates_bodies_and_places_fovs_with_the_aligned_pose():
+    mate = Pose2D(5.0, 4.0, 0.0)
+    world = np.vstack([ROOM, box(mate.x, mate.y, 0.5, 0.5)])      # the teammate's body, unmapped and still
+    truth = Pose2D(2.0, 4.0, 0.0)
+    estimate = Pose2D(2.12, 3.9, 0.01)                              # 16 cm off
+    alone, _ = _runtime(_ScanningRobot(world, truth, estimate))
+    poses = {"b": mate}
+    team, server = _runtime(_ScanningRobot(world, truth, estimate), poses)
+    for _ in range(4):
+        alone.localize(0.0)
+        team.localize(0.0)
+    assert [math.hypot(r.x - mate.x, r.y - mate.y) < 0.6 for r in alone.regions.offered()] == [True]
+    assert team.regions.offered() == [] and poses["a"] == estimate    # the runtime shares its own pose too
+    for lidar, camera in server.fovs:                                 # the FoVs start at the aligned pose
+        assert math.hypot(lidar.origin[0] - truth.x, lidar.origin[1] - truth.y) < 0.03
+        assert camera.origin == lidar.origin

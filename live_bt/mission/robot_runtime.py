@@ -4,6 +4,11 @@ Each localization step (``run.perception_rate``) reads the plugin's pose estimat
 detections, classifies the scan (LTF/STF/DF) and tracks inspection regions when LIVE is on, sends it
 all to the search server (which counts it as the heartbeat), and offers the waypoint manager a
 priority waypoint when it is ready for one. ``tick`` ticks the robot's behavior tree once.
+
+The runtimes of one team share ``team_poses`` (robot -> latest pose): the other robots' bodies are
+unmapped obstacles to this robot's lidar, so their positions go to the region tracker as ``teammates``.
+With LIVE the FoVs sent to the server are placed with the classifier's pose (the estimate aligned to
+the map), so the search map marks the cells the sensors really covered.
 """
 
 from __future__ import annotations
@@ -24,7 +29,7 @@ class RobotRuntime:
     """Per-robot state of a run (see the module docstring)."""
 
     def __init__(self, name: str, plugin: RobotPlugin, ctx: RobotContext, tree, server, run_log,
-                 classifier=None, regions=None, truth_pose=None):
+                 classifier=None, regions=None, truth_pose=None, team_poses: dict[str, Pose2D] | None = None):
         self.name = name
         self.plugin = plugin
         self.ctx = ctx
@@ -34,6 +39,7 @@ class RobotRuntime:
         self.classifier = classifier
         self.regions = regions
         self.truth_pose = truth_pose or (lambda: None)
+        self.team_poses = team_poses if team_poses is not None else {}
         self.last_pose_stamp: float | None = None
         self.last_scan_stamp: float | None = None
         self.last_pose: Pose2D | None = None
@@ -53,25 +59,40 @@ class RobotRuntime:
         if self.last_pose is not None:
             self.distance += math.hypot(pose.x - self.last_pose.x, pose.y - self.last_pose.y)
         self.last_pose = pose
+        self.team_poses[self.name] = pose
         model = self.plugin.model
-        fovs = [lidar_rectangle(pose, model.lidar.costmap_half_width, model.lidar.costmap_forward),
-                camera_triangle(pose, model.camera.hfov, model.camera.max_range)]
         scan = self.plugin.scan()
         new_scan = scan is not None and scan.stamp != self.last_scan_stamp
         regions: list = []
+        seen_from = pose
         if new_scan:
             self.last_scan_stamp = scan.stamp
             self.log.scan(self.name, now, scan)
             if self.classifier is not None and self.regions is not None:
                 classification = self.classifier.classify(scan, pose)
-                regions = self.regions.update(classification, self.server.camera_seen, now)
+                seen_from = classification.pose
+                regions = self.regions.update(classification, self.server.camera_seen, now,
+                                              teammates=self.teammates())
                 self.region_count = len(regions)
+        fovs = [lidar_rectangle(seen_from, model.lidar.costmap_half_width, model.lidar.costmap_forward),
+                camera_triangle(seen_from, model.camera.hfov, model.camera.max_range)]
         detections = list(self.plugin.detections())
         for det in detections:
             self.log.detection(det)
         self.server.observe(self.name, est, fovs, regions, detections)
         self.log.pose(self.name, now, pose, self.truth_pose())
         self._offer_priority(now, pose)
+
+    def teammates(self) -> np.ndarray:
+        """(M, 2) latest positions of the other robots of the team (``team_poses``, else the server's records)."""
+        poses = dict(self.team_poses)
+        if len(poses) <= 1:
+            robots = getattr(self.server, "robots", None)
+            for name, rec in (robots.items() if isinstance(robots, dict) else ()):
+                p = getattr(rec, "pose", None)
+                if isinstance(p, Pose2D):
+                    poses.setdefault(name, p)
+        return np.array([[p.x, p.y] for n, p in poses.items() if n != self.name], dtype=float).reshape(-1, 2)
 
     def _offer_priority(self, now: float, pose: Pose2D) -> None:
         wpm = self.ctx.waypoints
