@@ -92,6 +92,7 @@ def main(argv: list[str] | None = None, trial_fn=run_mission_trial, oracle=defau
     trials = trial_grid(args.settings, ics, sets, range(args.seed_base, args.seed_base + n_seeds))
     out = Path(args.out)
     command = "live-bt bench " + " ".join(shlex.quote(a) for a in (argv if argv is not None else sys.argv[1:]))
+    version = code_version()          # before the trials: the code the workers import
     t0 = time.perf_counter()
     if trial_fn is run_mission_trial and args.bags:
         trial_fn = functools.partial(run_mission_trial, bag=True)
@@ -99,7 +100,7 @@ def main(argv: list[str] | None = None, trial_fn=run_mission_trial, oracle=defau
                     run_missing=not args.report_only, annotate=oracle(out) if oracle else None)
     elapsed = time.perf_counter() - t0
     summary = write_report(out, res["results"], command,
-                           extra={"command": command, "code_version": code_version(),
+                           extra={"command": command, "code_version": version,
                                   "elapsed_s": round(elapsed, 1), "jobs": jobs,
                                   "errors": res["errors"], "ran": res["ran"], "resumed": res["skipped"]})
     print(f"bench: {len(res['results'])}/{len(trials)} trials complete ({res['ran']} run, {res['skipped']} resumed, "
