@@ -73,10 +73,10 @@ class _Msgs:
 
     def path(self, t: float, plan):
         pts = np.asarray(getattr(plan, "path", np.zeros((0, 2))), dtype=float).reshape(-1, 2)
-        poses = []
+        poses, yaw = [], 0.0
         for i, (x, y) in enumerate(pts):
-            nxt = pts[min(i + 1, len(pts) - 1)]
-            yaw = math.atan2(nxt[1] - y, nxt[0] - x) if i + 1 < len(pts) else (poses and 0.0 or 0.0)
+            if i + 1 < len(pts):             # heading of the leg ahead; the last pose keeps the last leg's
+                yaw = math.atan2(pts[i + 1][1] - y, pts[i + 1][0] - x)
             poses.append(self.T["geometry_msgs/msg/PoseStamped"](header=self.header(t), pose=self.pose(x, y, yaw)))
         return self.T["nav_msgs/msg/Path"](header=self.header(t), poses=poses)
 

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Any
 
 import matplotlib
 
@@ -73,9 +72,10 @@ def plot_trajectory(path: str | Path, log: RunLog, result: dict | None = None, a
                     textcoords="offset points", fontsize=7, color=c)
     ax.set_aspect("equal")
     ax.autoscale_view()
+    ic, ts = result.get("initial_condition"), result.get("target_set")
     title = " ".join(str(x) for x in (result.get("setting"), f"seed {result.get('seed')}",
-                                        f"IC{_one(result.get('initial_condition'))}",
-                                        f"targets {_one(result.get('target_set'))}") if x)
+                                        None if ic is None else f"IC{ic + 1}",
+                                        None if ts is None else f"targets {ts}") if x)
     outcome = "success" if result.get("success") else (result.get("failure_mode") or "")
     ax.set_title(f"{title}: {outcome}" if result else "trajectories")
     ax.set_xlabel("x [m]")
@@ -122,7 +122,3 @@ def _every(t: np.ndarray, period: float) -> np.ndarray:
             keep.append(i)
             last = ti
     return np.array(keep, dtype=int)
-
-
-def _one(v: Any) -> Any:
-    return v
