@@ -23,8 +23,8 @@ class DriftParams:
     """
 
     xy_per_sqrt_m: float = 0.012      # m of position random walk per sqrt(m) travelled
-    yaw_per_sqrt_m: float = 0.0055    # rad of heading random walk per sqrt(m) travelled (calibrated, see README)
-    yaw_per_sqrt_rad: float = 0.008   # rad of heading random walk per sqrt(rad) turned
+    yaw_per_sqrt_m: float = 0.006     # rad of heading random walk per sqrt(m) travelled
+    yaw_per_sqrt_rad: float = 0.009   # rad of heading random walk per sqrt(rad) turned (calibrated, see README)
     correction_tau: float = 90.0      # s; error *= exp(-dt / tau) every step (inf: never corrected)
 
 
