@@ -10,9 +10,11 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable, Iterable
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
+
+from .inspection_regions import InspectionRegion
 
 OPEN = "open"
 CLAIMED = "claimed"
@@ -23,21 +25,14 @@ STATES = (OPEN, CLAIMED, INSPECTED, EXPIRED, NO_VIEWPOINT)
 
 
 @dataclass
-class TeamRegion:
-    """A place worth a look, merged over robots: same fields as InspectionRegion plus the claim."""
+class TeamRegion(InspectionRegion):
+    """A place worth a look, merged over robots: an InspectionRegion whose ``sources`` are (robot,
+    tracker region id) pairs, whose state may also be no_viewpoint, plus the claim's time and how many
+    claims were released without an inspection."""
 
-    id: str
-    x: float
-    y: float
-    support: int
-    first_seen: float
-    last_seen: float
     state: str = OPEN
-    claimed_by: str | None = None
     claimed_at: float | None = None
-    sources: set[tuple[str, str]] = field(default_factory=set)  # (robot, tracker region id)
-    attempts: int = 0  # claims released without an inspection
-    no_viewpoint: bool = False  # set by the viewpoint search when no pose can see the region
+    attempts: int = 0
 
     @property
     def available(self) -> bool:
