@@ -19,18 +19,12 @@ import time
 
 import numpy as np
 
+from live_bt.geometry import densify as _densify
 from live_bt.visibility import VisibilityParams, lidar_sightings, location_visibility, visible_fraction
 from live_bt.world import load_world, shipped_world
 
 CAMERAS = {"a1": (math.radians(69.0), 0.5, 0.3), "hsr": (math.radians(58.0), 0.3, 0.25)}  # hfov, speed, radius
 
-
-def _densify(path: np.ndarray, step: float) -> np.ndarray:
-    out = [path[:1]]
-    for a, b in zip(path[:-1], path[1:]):
-        n = max(1, int(np.hypot(*(b - a)) / step))
-        out.append(a + (b - a) * (np.arange(1, n + 1) / n)[:, None])
-    return np.vstack(out)
 
 
 def planner_check(world, params: VisibilityParams, setting: str = "lidar_cpp") -> None:

@@ -46,3 +46,13 @@ class Pose2D:
 
     def as_array(self) -> np.ndarray:
         return np.array([self.x, self.y, self.yaw], dtype=float)
+
+
+def densify(path: np.ndarray, step: float) -> np.ndarray:
+    """Points at most ``step`` metres apart along the polyline ``path`` (K, 2), its vertices included."""
+    path = np.asarray(path, dtype=float).reshape(-1, 2)
+    out = [path[:1]]
+    for a, b in zip(path[:-1], path[1:]):
+        n = max(1, int(np.ceil(np.hypot(*(b - a)) / step)))
+        out.append(a + (b - a) * (np.arange(1, n + 1) / n)[:, None])
+    return np.vstack(out)

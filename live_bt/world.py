@@ -25,6 +25,7 @@ from scipy import ndimage
 
 from .errors import InputError, SourceLocation
 from .geometry import Pose2D
+from .geometry import densify as _densify
 from .maps.convert import rasterize
 from .maps.occupancy import OccupancyGrid
 from .maps.vectormap import VectorMap, load_vectormap
@@ -502,14 +503,6 @@ def _check_geometry(r: _Reader, root: _Map, world: World) -> None:
             xy = np.round(along[int(np.argmax(near))], 2).tolist()
             raise r.err(f"the route passes through clutter or a target location near {xy}", route_line, key)
 
-
-def _densify(pts: np.ndarray, step: float) -> np.ndarray:
-    """Points every ``step`` metres along the polyline ``pts`` (K, 2)."""
-    out = [pts[:1]]
-    for a, b in zip(pts[:-1], pts[1:]):
-        n = max(1, int(np.ceil(np.hypot(*(b - a)) / step)))
-        out.append(a + (b - a) * (np.arange(1, n + 1) / n)[:, None])
-    return np.vstack(out)
 
 
 def _open_floor_test(seg: np.ndarray):

@@ -7,6 +7,7 @@ import math
 import numpy as np
 import pytest
 
+from live_bt.geometry import densify as _densify
 from live_bt.maps.vectormap import VectorMap
 from live_bt.navgrid import NavGrid
 from live_bt.visibility import (
@@ -117,13 +118,6 @@ def test_a_tour_through_the_middle_of_rooms_sees_easy_targets_and_misses_hard_on
     medium = [x for s in by["medium"] for x in s]
     assert 0 < sum(medium) < len(medium), seen     # medium: sometimes seen, often missed
 
-
-def _densify(path: np.ndarray, step: float) -> np.ndarray:
-    out = [path[:1]]
-    for a, b in zip(path[:-1], path[1:]):
-        n = max(1, int(np.hypot(*(b - a)) / step))
-        out.append(a + (b - a) * (np.arange(1, n + 1) / n)[:, None])
-    return np.vstack(out)
 
 
 def _exact_fraction(cam: np.ndarray, samples: np.ndarray, occ: np.ndarray, max_range: float) -> float:
