@@ -96,4 +96,3 @@ def inside_goal(was_inside: bool, distance: float, tolerance: float) -> bool:
     if was_inside:
         return not distance > 2.0 * tolerance
     return distance <= tolerance
-
