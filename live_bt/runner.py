@@ -224,7 +224,7 @@ class MissionRun:
         self._announce_found(now)
         if self.server.done():
             return "all_targets_found"
-        if all(rt.finished or rt.ctx.failed for rt in self.runtimes):
+        if all(rt.idle() or rt.ctx.failed for rt in self.runtimes):
             return "team_failed" if all(rt.ctx.failed for rt in self.runtimes) else "coverage_complete"
         if now >= self.time_limit:
             return "time_limit"

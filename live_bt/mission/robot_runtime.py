@@ -47,6 +47,7 @@ class RobotRuntime:
         self.logged_version: int | None = None
         self.logged_state: str | None = None
         self.finished = False
+        self.finished_version: int | None = None   # the plan version the tree finished on
         self.region_count = 0
 
     # -- localization step ------------------------------------------------------------------------
@@ -121,12 +122,25 @@ class RobotRuntime:
             self.logged_version = version
             self.log.plan(self.name, now, self.server.plan_for(self.name))
 
+    def has_new_work(self) -> bool:
+        """A healthy robot that finished its tree but has since been handed a new plan (reallocation)."""
+        return (self.finished and not self.ctx.failed
+                and self.server.plan_version(self.name) != self.finished_version)
+
+    def idle(self) -> bool:
+        """Finished, with nothing new to do: the runner may end the mission on the team's idleness."""
+        return self.finished and not self.has_new_work()
+
     def tick(self, now: float) -> None:
         if self.finished:
-            return
+            if not self.has_new_work():
+                return
+            self.finished = False               # the server reallocated work to this robot: run the tree again
+            self.ctx.event("new plan from the server: resuming")
         self.tree.tick_once()
         if self.tree.status in (Status.SUCCESS, Status.FAILURE):
             self.finished = True
+            self.finished_version = self.server.plan_version(self.name)
             self.plugin.stop()
             if not self.ctx.failed:
                 self.ctx.state = "done"
