@@ -14,6 +14,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .dataclass_mapping import dataclass_from_mapping
 from .inspection_regions import InspectionRegion
 
 OPEN = "open"
@@ -50,12 +51,7 @@ class RegistryParams:
 
     @classmethod
     def from_dict(cls, data: dict | None) -> RegistryParams:
-        data = dict(data or {})
-        names = set(cls.__dataclass_fields__)
-        unknown = sorted(set(data) - names)
-        if unknown:
-            raise KeyError(f"unknown region registry parameter(s) {unknown}; valid: {sorted(names)}")
-        return cls(**data)
+        return dataclass_from_mapping(cls, data, "region registry")
 
 
 class RegionRegistry:
