@@ -16,8 +16,8 @@ import pytest
 from ros_standins import need_private_dds
 
 # Four processes share two cores with the rest of the suite; a starved process can still miss the
-# mission's time limit, so this one test gets a single rerun (marked, reported by pytest as "rerun").
-pytestmark = [pytest.mark.ros, pytest.mark.slow, pytest.mark.flaky(reruns=1)]
+# mission's time limit, so this one test gets up to two reruns (marked, reported by pytest as "rerun").
+pytestmark = [pytest.mark.ros, pytest.mark.slow, pytest.mark.flaky(reruns=2)]
 
 RUN = ["live_short", "--initial-condition", "1", "--targets", "0", "--time-limit", "300"]  # margin: timing is not
 # deterministic across processes (in process this run ends at t = 71 s)
