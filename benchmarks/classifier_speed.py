@@ -17,14 +17,14 @@ from pathlib import Path
 
 import numpy as np
 
-from live_bt.feature_classifier import FeatureClassifier
 from live_bt.geometry import Pose2D
-from live_bt.inspection_regions import InspectionRegions
 from live_bt.maps.convert import rasterize
+from live_bt.maps.raycast import RayCaster
 from live_bt.maps.vectormap import load_vectormap
-from live_bt.raycast import RayCaster
+from live_bt.perception.feature_classifier import FeatureClassifier
+from live_bt.perception.region_tracker import RegionTracker
 from live_bt.scan import LaserScan, beam_angles
-from live_bt.search_map import SearchMap
+from live_bt.team.search_map import SearchMap
 
 DATA = Path(__file__).resolve().parents[1] / ".." / "shared" / "data"
 
@@ -72,7 +72,7 @@ def main() -> None:
 
     scans = [(scan_at(p, 0.5 * k), p) for k, p in enumerate(poses[: args.n + 5])]
     search_map = SearchMap(rasterize(vmap, 0.05), los_segments=vmap)
-    classifier, regions = FeatureClassifier(vmap), InspectionRegions()
+    classifier, regions = FeatureClassifier(vmap), RegionTracker()
     for scan, pose in scans[:5]:  # warm up (compiled kernels, first KD-tree)
         regions.update(classifier.classify(scan, pose), search_map.camera_seen_at, scan.stamp)
     total, classify_only, cpu, valid = [], [], [], []

@@ -22,11 +22,11 @@ import yaml
 from live_bt.coverage import RobotSpec, baseline_plan, plan_coverage
 from live_bt.geometry import Pose2D
 from live_bt.maps.convert import rasterize
+from live_bt.maps.navgrid import NavGrid
 from live_bt.maps.occupancy import load_ros_map
 from live_bt.maps.vectormap import load_vectormap
-from live_bt.navgrid import NavGrid
 from live_bt.robot import RobotModel
-from live_bt.world import load_world, shipped_world
+from live_bt.world.world_file import load_world, shipped_world
 
 ROOT = Path(__file__).resolve().parents[1]
 DATA = ROOT / ".." / "shared" / "data"

@@ -23,11 +23,11 @@ from executive_fakes import FakeRobot, FakeServer  # noqa: E402
 
 from live_bt.bt.context import RobotContext  # noqa: E402
 from live_bt.clock import SimClock  # noqa: E402
+from live_bt.executive.runtime import RobotRuntime  # noqa: E402
+from live_bt.executive.waypoint_manager import WaypointManager  # noqa: E402
 from live_bt.mission.loader import load_mission  # noqa: E402
-from live_bt.mission.robot_runtime import RobotRuntime  # noqa: E402
 from live_bt.mission.tree_spec import build_tree  # noqa: E402
 from live_bt.robot import NavStatus  # noqa: E402
-from live_bt.waypoint_manager import WaypointManager  # noqa: E402
 
 TICKS = 20000
 REPEATS = 7
@@ -141,7 +141,7 @@ def overhead() -> tuple[float, float, float]:
 
 def mission_team_tick(sim_seconds: float = 60.0) -> dict[str, float]:
     """Median cost of one team tick (all trees), one localization step and one sim step in the `live` mission."""
-    from live_bt.runner import prepare_run
+    from live_bt.executive.mission_run import prepare_run
 
     run = prepare_run("live", time_limit=sim_seconds)
     tree_t, loc_t, sim_t = [], [], []

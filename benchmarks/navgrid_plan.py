@@ -15,8 +15,8 @@ import time
 
 import numpy as np
 
-from live_bt.navgrid import NavGrid
-from live_bt.world import load_world, shipped_world
+from live_bt.maps.navgrid import NavGrid
+from live_bt.world.world_file import load_world, shipped_world
 
 
 def main() -> None:

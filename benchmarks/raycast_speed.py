@@ -17,8 +17,8 @@ import numpy as np
 from scipy.ndimage import distance_transform_edt
 
 from live_bt.maps.convert import rasterize
+from live_bt.maps.raycast import RayCaster, cast_rays_reference
 from live_bt.maps.vectormap import read_segments
-from live_bt.raycast import RayCaster, cast_rays_reference
 
 DATA = Path(__file__).resolve().parents[1] / ".." / "shared" / "data" / "amrl_maps"
 BEAMS, FOV, POSES, REPEATS = 1081, np.radians(270.0), 100, 7

@@ -18,10 +18,10 @@ import numpy as np
 
 from live_bt.fov import camera_triangle, lidar_rectangle
 from live_bt.geometry import Pose2D
-from live_bt.raycast import RayCaster
+from live_bt.maps.raycast import RayCaster
 from live_bt.robot import CameraModel, LidarModel
-from live_bt.search_map import SearchMap
-from live_bt.world import load_world, shipped_world
+from live_bt.team.search_map import SearchMap
+from live_bt.world.world_file import load_world, shipped_world
 
 
 def main() -> None:

@@ -6,7 +6,7 @@ With --plans it also checks the experiment's premise on the coverage planner's p
 CPP, one per initial condition): in how many of them a camera looking along the path (A1 69 deg, HSR 58 deg,
 4 m; Visual CPP also at each waypoint's heading) sees each location for at least 3 frames 0.1 m apart, and
 in how many the lidar gets returns on it that LIVE could make an inspection region of (within 6 m, clear
-of mapped lines: live_bt.visibility.lidar_sightings) from at least 3 poses 0.5 m apart.
+of mapped lines: live_bt.maps.visibility.lidar_sightings) from at least 3 poses 0.5 m apart.
 Usage: python benchmarks/world_difficulty.py [world.yaml] [--repeat N] [--plans]
 """
 
@@ -20,8 +20,8 @@ import time
 import numpy as np
 
 from live_bt.geometry import densify as _densify
-from live_bt.visibility import VisibilityParams, lidar_sightings, location_visibility, visible_fraction
-from live_bt.world import load_world, shipped_world
+from live_bt.maps.visibility import VisibilityParams, lidar_sightings, location_visibility, visible_fraction
+from live_bt.world.world_file import load_world, shipped_world
 
 CAMERAS = {"a1": (math.radians(69.0), 0.5, 0.3), "hsr": (math.radians(58.0), 0.3, 0.25)}  # hfov, speed, radius
 

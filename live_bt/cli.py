@@ -67,8 +67,8 @@ def _parser() -> argparse.ArgumentParser:
 
 
 def cmd_run(args) -> int:
-    from .mission.status_view import StatusView
-    from .runner import run_mission
+    from .executive.mission_run import run_mission
+    from .executive.status_view import StatusView
 
     overrides = _overrides(args.robot)
     from .mission.loader import load_mission
@@ -109,7 +109,7 @@ def cmd_validate(args) -> int:
     from .mission.loader import load_mission
 
     m = load_mission(args.mission, overrides=_overrides(args.robot))
-    from .runner import check_plugin_params
+    from .executive.mission_run import check_plugin_params
 
     check_plugin_params(m)
     team = ", ".join(f"{r.name} ({r.plugin})" for r in m.team)
@@ -147,7 +147,7 @@ def cmd_docs(args) -> int:
 def _delegate(command: str, argv: list[str]) -> int:
     if command == "bench":
         try:
-            from .bench.cli import main as bench_main
+            from .experiment.cli import main as bench_main
         except ImportError as exc:
             print(f"live-bt bench is not available in this installation ({exc})", file=sys.stderr)
             return 2

@@ -26,8 +26,8 @@ def test_executive_drives_the_a1_plugin_along_its_coverage_plan(tmp_path):
     """The whole executive (planner, server, behavior tree) on an A1-only team: the CAN plugin reaches waypoints."""
     from live_bt_a1.plugin import A1Plugin
 
+    from live_bt.executive.mission_run import prepare_run
     from live_bt.mission.loader import resolve_mission
-    from live_bt.runner import prepare_run
 
     live = resolve_mission("live")
     mission = tmp_path / "a1_solo.yaml"
@@ -57,7 +57,7 @@ def test_team_a1_can_runs_briefly_with_the_hsr_simulated():
     pytest.importorskip("live_bt_sim.plugin", reason="the simulator plugin is needed for the HSR")
     from live_bt_a1.plugin import A1Plugin
 
-    from live_bt.runner import prepare_run
+    from live_bt.executive.mission_run import prepare_run
 
     run = prepare_run("team_a1_can", seed=3, time_limit=25.0)
     try:

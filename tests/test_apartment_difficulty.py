@@ -8,9 +8,9 @@ import numpy as np
 import pytest
 
 from live_bt.geometry import densify as _densify
+from live_bt.maps.navgrid import NavGrid
 from live_bt.maps.vectormap import VectorMap
-from live_bt.navgrid import NavGrid
-from live_bt.visibility import (
+from live_bt.maps.visibility import (
     VisibilityParams,
     lidar_sightings,
     outline_samples,
@@ -18,7 +18,7 @@ from live_bt.visibility import (
     visible_fraction,
     world_visibility,
 )
-from live_bt.world import TargetLocation, World, box_polygon, load_world, shipped_world
+from live_bt.world.world_file import TargetLocation, World, box_polygon, load_world, shipped_world
 
 # a point well inside every room of the drawing (the rooms the doorways must connect)
 ROOMS = {"living room": (5.0, 5.5), "kitchen": (15.0, 4.5), "corridor": (10.0, 11.0), "bedroom 1": (3.5, 14.5),
@@ -153,7 +153,7 @@ def test_visible_fraction_agrees_with_exact_line_of_sight(world):
 
 def test_reachable_free_stops_at_a_doorway_narrower_than_the_robot():
     from live_bt.maps.convert import rasterize
-    from live_bt.visibility import reachable_free
+    from live_bt.maps.visibility import reachable_free
 
     def two_rooms(door: float) -> np.ndarray:
         lo, hi = 4.0 - door / 2, 4.0 + door / 2

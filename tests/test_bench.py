@@ -11,10 +11,10 @@ import types
 import numpy as np
 import pytest
 
-from live_bt.bench import cli, harness
-from live_bt.bench.harness import Trial, run_bench, trial_grid
-from live_bt.bench.report import summarize
-from live_bt.bench.stats import wilson_interval
+from live_bt.experiment import cli, harness
+from live_bt.experiment.harness import Trial, run_bench, trial_grid
+from live_bt.experiment.report import summarize
+from live_bt.experiment.stats import wilson_interval
 from live_bt.results.atomic import clear_complete, is_complete
 
 DIFF = {"fridge": "hard", "couch": "easy", "desk": "medium"}
@@ -165,7 +165,7 @@ def test_default_trial_passes_only_mission_seed_ic_and_targets(tmp_path, monkeyp
         seen.update(kwargs, mission=mission)
         return {"success": True}
 
-    monkeypatch.setitem(sys.modules, "live_bt.runner", types.SimpleNamespace(run_mission=run_mission))
+    monkeypatch.setitem(sys.modules, "live_bt.executive.mission_run", types.SimpleNamespace(run_mission=run_mission))
     harness.run_mission_trial(Trial("live_realloc", 2, 4, 7), tmp_path)
     outputs = {k: seen.pop(k) for k in ("bag", "plots")}
     assert seen == {"mission": "live_realloc", "seed": 7, "initial_condition": 2, "targets": 4, "out_dir": tmp_path}
@@ -173,7 +173,7 @@ def test_default_trial_passes_only_mission_seed_ic_and_targets(tmp_path, monkeyp
 
 
 def test_oracle_lengths_computed_once_per_cell_and_cached(tmp_path, monkeypatch):
-    from live_bt.bench import oracle
+    from live_bt.experiment import oracle
 
     calls_ = []
 

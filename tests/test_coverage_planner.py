@@ -175,7 +175,7 @@ def test_replan_from_a_pose_drifted_into_a_wall_is_snapped():
 
 
 def test_waypoints_are_free_for_the_robots_navigation(lidar_plan):
-    from live_bt.navgrid import NavGrid
+    from live_bt.maps.navgrid import NavGrid
 
     grid = two_rooms()
     for r in team():

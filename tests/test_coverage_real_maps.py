@@ -8,9 +8,9 @@ from live_bt.coverage import PlannerOptions, RobotSpec, oracle_plan, plan_covera
 from live_bt.coverage.grid import planning_grid
 from live_bt.geometry import Pose2D
 from live_bt.maps.convert import rasterize
+from live_bt.maps.navgrid import NavGrid
 from live_bt.maps.occupancy import load_ros_map
 from live_bt.maps.vectormap import load_vectormap
-from live_bt.navgrid import NavGrid
 
 
 def _team(grid, xy):
@@ -56,7 +56,7 @@ def test_visual_cpp_and_oracle_on_the_depot(shared_data):
 
 
 def test_shipped_apartment_meets_the_coverage_goals():
-    from live_bt.world import load_world, shipped_world
+    from live_bt.world.world_file import load_world, shipped_world
 
     world = load_world(shipped_world("apartment"))
     grid = rasterize(world.map, 0.1)

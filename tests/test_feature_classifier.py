@@ -7,7 +7,9 @@ import numpy as np
 import pytest
 
 from live_bt.errors import InputError
-from live_bt.feature_classifier import (
+from live_bt.geometry import Pose2D
+from live_bt.maps.raycast import cast_rays
+from live_bt.perception.feature_classifier import (
     DF,
     LTF,
     STF,
@@ -16,8 +18,6 @@ from live_bt.feature_classifier import (
     distance_for_threshold,
     threshold_for_distance,
 )
-from live_bt.geometry import Pose2D
-from live_bt.raycast import cast_rays
 from live_bt.scan import LaserScan, beam_angles
 
 # a 10 m x 8 m room with an interior wall from the top down to y = 5.5

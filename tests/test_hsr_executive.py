@@ -14,8 +14,8 @@ import uuid
 import pytest
 from ros_standins import StandInNavigator, need_private_dds, wait_for
 
+from live_bt.executive.mission_run import prepare_run
 from live_bt.mission.loader import load_mission
-from live_bt.runner import prepare_run
 
 pytestmark = pytest.mark.ros
 

@@ -9,16 +9,16 @@ import pytest
 from test_feature_classifier import ROOM, box, simulate_scan
 
 from live_bt.errors import InputError
-from live_bt.feature_classifier import LTF, STF, Classification, ClassifierParams, FeatureClassifier
 from live_bt.fov import camera_triangle
 from live_bt.geometry import Pose2D
-from live_bt.inspection_regions import InspectionRegion, InspectionRegions, RegionParams, RegionState, pool_points
 from live_bt.maps.convert import rasterize
+from live_bt.maps.navgrid import NavGrid
 from live_bt.maps.vectormap import load_vectormap
-from live_bt.navgrid import NavGrid
-from live_bt.region_selection import _dijkstra_field, nearest_region, priority_waypoint
+from live_bt.perception.feature_classifier import LTF, STF, Classification, ClassifierParams, FeatureClassifier
+from live_bt.perception.region_tracker import InspectionRegion, RegionParams, RegionState, RegionTracker, pool_points
 from live_bt.robot import CameraModel
-from live_bt.search_map import SearchMap
+from live_bt.team.search_map import SearchMap
+from live_bt.team.viewpoints import _dijkstra_field, nearest_region, priority_waypoint
 
 BOX_XY = (6.5, 4.0)
 
@@ -50,7 +50,7 @@ def test_a_region_appears_at_the_box_and_goes_away_once_a_camera_sees_it():
     rng = np.random.default_rng(11)
     world = np.vstack([ROOM, box(*BOX_XY, yaw=0.3)])
     sm = SearchMap(rasterize(ROOM, 0.05), los_segments=ROOM)
-    regions = InspectionRegions(id_prefix="robot_1:")
+    regions = RegionTracker(id_prefix="robot_1:")
     drive(world, ROOM, POSES[:1], rng, regions, sm)
     assert regions.offered() == []                   # one scan: the box is DF
     drive(world, ROOM, POSES[1:], rng, regions, sm, t0=1.0)
@@ -83,8 +83,8 @@ def test_pose_error_wall_points_are_removed_by_the_ltf_distance_filter():
             est.append(Pose2D(p.x + e * math.cos(th), p.y + e * math.sin(th), p.yaw + rng.uniform(-1, 1) * 0.017))
         # without alignment the filter must reach past the drift: the paper's filter at 0.25 m (the default,
         # 0.1 m, is sized for aligned scans; see RegionParams)
-        filtered = InspectionRegions(RegionParams(ltf_distance=0.25))
-        unfiltered = InspectionRegions(RegionParams(ltf_distance=0.0))
+        filtered = RegionTracker(RegionParams(ltf_distance=0.25))
+        unfiltered = RegionTracker(RegionParams(ltf_distance=0.0))
         wall_non_ltf = wall_stf = 0
         drive.classifier = None
         # the classifier takes the estimate as it is (no alignment), as the paper's filter assumes
@@ -106,7 +106,7 @@ def test_pose_error_wall_points_are_removed_by_the_ltf_distance_filter():
 def test_a_suitcase_against_a_wall_survives_the_ltf_distance_filter():
     # back 5 cm from the wall x = 0, front face 0.4 m out: the drift filter must not eat it
     world = np.vstack([ROOM, box(0.225, 4.5, 0.55, 0.35, yaw=math.pi / 2)])
-    regions = InspectionRegions()
+    regions = RegionTracker()
     poses = [Pose2D(2.5, 3, 2.5), Pose2D(3, 5, 3.0), Pose2D(2, 6, -2.5), Pose2D(2.2, 4.4, 3.1)]
     drive(world, ROOM, poses, np.random.default_rng(0), regions)
     (r,) = regions.offered()
@@ -123,7 +123,7 @@ def test_a_suitcase_in_a_slot_beside_mapped_furniture_becomes_a_region():
     world = np.vstack([static, box(9.73, 0.4, 0.55, 0.35, yaw=math.pi / 2)])
     poses = [Pose2D(9.7, 3.0, -1.57), Pose2D(9.3, 2.6, -1.4), Pose2D(9.8, 2.2, -1.6), Pose2D(9.5, 3.4, -1.5),
              Pose2D(9.0, 2.8, -1.2)]
-    regions, wide = InspectionRegions(), InspectionRegions(RegionParams(ltf_distance=0.35))
+    regions, wide = RegionTracker(), RegionTracker(RegionParams(ltf_distance=0.35))
     drive.classifier = FeatureClassifier(static)
     for (c, _idx), t in zip(drive(world, static, poses, np.random.default_rng(0), regions), range(len(poses))):
         wide.update(c, None, float(t))
@@ -161,7 +161,7 @@ def test_clean_run_on_ahg_apartment_walls_are_ltf_and_no_region_without_an_objec
     route = [p for edge in edges for p in edge][::2]
     assert len(route) > 40
     rng = np.random.default_rng(21)
-    regions = InspectionRegions()
+    regions = RegionTracker()
     points = ltf = 0
     for c, _idx in drive(vmap.segments, vmap.segments, route, rng, regions):
         points += len(c.labels)        # every return is a wall: nothing unmapped in this world
@@ -171,7 +171,7 @@ def test_clean_run_on_ahg_apartment_walls_are_ltf_and_no_region_without_an_objec
     # a suitcase on a roomy stretch of a route: the scans approaching it make a region there only
     approach, spot = _roomy_stretch(edges, vmap)
     world = np.vstack([vmap.segments, box(*spot, yaw=0.5)])
-    regions = InspectionRegions()
+    regions = RegionTracker()
     drive.classifier = None
     drive(world, vmap.segments, approach, rng, regions)
     offered = regions.offered()
@@ -210,7 +210,7 @@ def test_pooling_merges_points_within_the_radius():
 
 
 def test_support_expiry_revival_claims_and_filters():
-    regions = InspectionRegions(RegionParams(min_support=3, expiry_time=5.0, ltf_distance=0.3))
+    regions = RegionTracker(RegionParams(min_support=3, expiry_time=5.0, ltf_distance=0.3))
     regions.update(_classification(stf=[[2.0, 2.0], [2.05, 2.02]]), None, 0.0)
     assert regions.offered() == [] and len(regions.regions) == 1      # 2 < min_support
     regions.update(_classification(stf=[[2.02, 2.01]]), None, 1.0)
@@ -246,7 +246,7 @@ def test_support_expiry_revival_claims_and_filters():
 
 
 def test_the_drift_filter_measures_to_recent_ltf_points_not_to_map_lines():
-    regions = InspectionRegions(RegionParams(ltf_distance=0.3, ltf_scans=2, min_support=1))
+    regions = RegionTracker(RegionParams(ltf_distance=0.3, ltf_scans=2, min_support=1))
     regions.update(_classification(ltf=[[1.0, 1.0]]), None, 0.0)
     regions.update(_classification(stf=[[1.2, 1.0]]), None, 0.1)      # next to the last scan's LTF
     assert regions.regions == []
@@ -255,7 +255,7 @@ def test_the_drift_filter_measures_to_recent_ltf_points_not_to_map_lines():
     assert len(regions.offered()) == 1
     # where the map expects a return is no LTF, unless use_expected (distance to map lines) is asked for
     stf, expected = [[5.0, 5.0]], np.array([[5.08, 5.0]])
-    plain, lines = InspectionRegions(RegionParams(min_support=1)), InspectionRegions(
+    plain, lines = RegionTracker(RegionParams(min_support=1)), RegionTracker(
         RegionParams(min_support=1, use_expected=True))
     plain.update(_classification(stf=stf, expected=expected), None, 0.0)
     lines.update(_classification(stf=stf, expected=expected), None, 0.0)
@@ -265,11 +265,11 @@ def test_the_drift_filter_measures_to_recent_ltf_points_not_to_map_lines():
 
 
 def test_merge_fuses_trackers_without_double_counting():
-    a, b = InspectionRegions(id_prefix="a:"), InspectionRegions(id_prefix="b:")
+    a, b = RegionTracker(id_prefix="a:"), RegionTracker(id_prefix="b:")
     a.update(_classification(stf=[[3.0, 3.0]] * 4), None, 1.0)
     b.update(_classification(stf=[[3.2, 3.1]] * 2, ltf=[[9.0, 9.0]]), None, 2.0)
     b.update(_classification(stf=[[8.0, 1.0]] * 3), None, 2.5)
-    team = InspectionRegions(id_prefix="team:")
+    team = RegionTracker(id_prefix="team:")
     mapping = team.merge(a.regions + b.regions)
     assert len(team.regions) == 2
     assert mapping["a:0"] == mapping["b:0"] != mapping["b:1"]
@@ -342,7 +342,7 @@ def test_region_without_a_viewpoint_says_so():
     assert priority_waypoint(region, ng, cam, cupboard, robot_xy=(2.0, 2.0)) is None
     assert region.no_viewpoint is True
     assert nearest_region([region], (2.0, 2.0), ng, cam, cupboard) is None
-    regions = InspectionRegions()
+    regions = RegionTracker()
     regions.update(_classification(stf=[[7.5, 2.5]] * 3), None, 0.0)
     (tracked,) = regions.offered()
     assert regions.nearest_region((2.0, 2.0), ng, cam, cupboard) is None
@@ -362,7 +362,7 @@ def test_fallback_dijkstra_matches_the_navgrid_distance_field():
 
 
 def test_viewpoint_parameters_are_checked():
-    from live_bt.region_selection import ViewpointParams
+    from live_bt.team.viewpoints import ViewpointParams
 
     assert ViewpointParams.from_dict({"standoff": 2.0, "angles": 16}).angles == 16
     with pytest.raises(InputError, match="'stand_off'"):
@@ -425,12 +425,12 @@ class _Server:
 def _runtime(robot, team_poses=None, name="a"):
     from types import SimpleNamespace
 
-    from live_bt.mission.robot_runtime import RobotRuntime
+    from live_bt.executive.runtime import RobotRuntime
 
     log = SimpleNamespace(scan=lambda *a: None, pose=lambda *a: None, detection=lambda *a: None)
     ctx = SimpleNamespace(waypoints=SimpleNamespace(ready_for_priority=lambda now: False), failed=False)
     server = _Server()
-    rt = RobotRuntime(name, robot, ctx, None, server, log, FeatureClassifier(ROOM), InspectionRegions(),
+    rt = RobotRuntime(name, robot, ctx, None, server, log, FeatureClassifier(ROOM), RegionTracker(),
                       team_poses=team_poses)
     return rt, server
 

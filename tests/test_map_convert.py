@@ -11,8 +11,8 @@ from scipy.ndimage import label
 from live_bt.geometry import Pose2D
 from live_bt.maps.convert import burn_segments, extract_segments, rasterize, segment_cells
 from live_bt.maps.occupancy import OccupancyGrid, load_ros_map
+from live_bt.maps.raycast import RayCaster
 from live_bt.maps.vectormap import VectorMap, load_vectormap
-from live_bt.raycast import RayCaster
 
 ROOM = np.array([[0, 0, 4, 0], [4, 0, 4, 3], [4, 3, 0, 3], [0, 3, 0, 0]], dtype=float)
 EIGHT = np.ones((3, 3), dtype=bool)

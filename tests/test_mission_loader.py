@@ -11,10 +11,10 @@ import pytest
 import yaml
 
 from live_bt.cli import main as cli_main
+from live_bt.located import YList, YMap, load_located
 from live_bt.mission import load_mission
 from live_bt.mission.docs import render
 from live_bt.mission.loader import resolve_mission, shipped_missions
-from live_bt.mission.located import YList, YMap, load_located
 from live_bt.mission.schema import mission_json_schema
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -141,9 +141,9 @@ def test_cli_delegates_bench_and_ros_commands(monkeypatch, capsys):
     import types
 
     seen = {}
-    fake_bench = types.ModuleType("live_bt.bench.cli")
+    fake_bench = types.ModuleType("live_bt.experiment.cli")
     fake_bench.main = lambda argv: seen.setdefault("bench", argv) and 0
-    monkeypatch.setitem(sys.modules, "live_bt.bench.cli", fake_bench)
+    monkeypatch.setitem(sys.modules, "live_bt.experiment.cli", fake_bench)
     assert cli_main(["bench", "--quick", "--seeds", "2"]) == 0
     assert seen["bench"] == ["--quick", "--seeds", "2"]
     fake_ros = types.ModuleType("live_bt.ros2.commands")

@@ -9,8 +9,8 @@ import pytest
 import yaml
 
 from live_bt.cli import main as cli_main
+from live_bt.executive.mission_run import run_mission
 from live_bt.mission.loader import shipped_missions
-from live_bt.runner import run_mission
 
 MISSIONS = shipped_missions()["live"].parent
 COMMON = MISSIONS / "common" / "apartment_team.yaml"
@@ -113,7 +113,7 @@ def test_cli_run_rejects_bad_initial_condition(capsys):
 def test_status_view_lines_and_terminal_frames():
     import io
 
-    from live_bt.mission.status_view import StatusView
+    from live_bt.executive.status_view import StatusView
 
     snap = {"mission": "live", "t": 12.5, "found": 1, "total": 2, "entropy": 1234.5,
             "events": [(2.0, "a1: priority waypoint for region R1"), (3.0, "hsr: reported failure: bumped")],

@@ -11,7 +11,7 @@ from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import dijkstra
 
 from live_bt.geometry import Pose2D
-from live_bt.navgrid import NavGrid, polyline_length
+from live_bt.maps.navgrid import NavGrid, polyline_length
 
 
 def make_grid(data: np.ndarray, res: float = 0.1, origin=(0.0, 0.0)):

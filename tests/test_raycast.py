@@ -9,8 +9,8 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from live_bt.maps.raycast import RayCaster, cast_rays, cast_rays_reference
 from live_bt.maps.vectormap import load_vectormap, read_segments
-from live_bt.raycast import RayCaster, cast_rays, cast_rays_reference
 
 SQUARE = np.array([[0, 0, 4, 0], [4, 0, 4, 4], [4, 4, 0, 4], [0, 4, 0, 0]], dtype=float)
 

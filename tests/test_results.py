@@ -322,7 +322,7 @@ def test_build_result_reads_the_simulator_truth():
 
 def test_a_short_mission_writes_a_complete_run_dir(tmp_path):
     """The runner's run directory end to end: result.json keys, plots, and a bag with every robot topic."""
-    from live_bt.runner import run_mission
+    from live_bt.executive.mission_run import run_mission
 
     result = run_mission("live", seed=1, initial_condition=0, targets=0, out_dir=tmp_path / "run", time_limit=15)
     out = tmp_path / "run"

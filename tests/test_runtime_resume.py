@@ -2,7 +2,7 @@
 
 from py_trees.common import Status
 
-from live_bt.mission.robot_runtime import RobotRuntime
+from live_bt.executive.runtime import RobotRuntime
 
 
 class _Tree:

@@ -14,7 +14,7 @@ from live_bt.geometry import Pose2D
 from live_bt.maps.convert import rasterize
 from live_bt.maps.occupancy import OccupancyGrid
 from live_bt.maps.vectormap import load_vectormap
-from live_bt.search_map import SearchMap, SearchMapParams, SensorModel
+from live_bt.team.search_map import SearchMap, SearchMapParams, SensorModel
 
 ROOM = np.array([[0, 0, 10, 0], [10, 0, 10, 8], [10, 8, 0, 8], [0, 8, 0, 0], [5, 2, 5, 8]], float)
 

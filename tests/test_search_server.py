@@ -16,9 +16,9 @@ from live_bt.fov import camera_triangle, lidar_rectangle
 from live_bt.geometry import Pose2D
 from live_bt.maps.convert import rasterize
 from live_bt.maps.vectormap import VectorMap
-from live_bt.region_registry import CLAIMED, INSPECTED, NO_VIEWPOINT, OPEN, RegionRegistry
 from live_bt.robot import FailureReason, PoseEstimate
-from live_bt.search_server import InProcessTransport, PriorityWaypoint, SearchServer, ServerConfig
+from live_bt.team.region_registry import CLAIMED, INSPECTED, NO_VIEWPOINT, OPEN, RegionRegistry
+from live_bt.team.search_server import InProcessTransport, PriorityWaypoint, SearchServer, ServerConfig
 
 
 @dataclass

@@ -10,6 +10,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from live_bt.errors import MapFormatError
+from live_bt.maps.raycast import RayCaster
 from live_bt.maps.vectormap import (
     VectorMap,
     clean_segments,
@@ -18,7 +19,6 @@ from live_bt.maps.vectormap import (
     read_segments,
     save_vectormap,
 )
-from live_bt.raycast import RayCaster
 
 REAL = {"AHG_Apartment": 343, "GDC1": 1289, "Joydeepb-Home": 79, "Briefcase_Obstacles": 8}
 

@@ -6,8 +6,8 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from live_bt.executive.waypoint_manager import PriorityWaypoint, WaypointManager, WaypointState
 from live_bt.geometry import Pose2D
-from live_bt.waypoint_manager import PriorityWaypoint, WaypointManager, WaypointState
 
 PATH = [Pose2D(float(i), 0.0) for i in range(5)]
 
@@ -97,8 +97,8 @@ def test_observed_fn_reads_the_layer_the_planner_covers_for():
 
     import numpy as np
 
+    from live_bt.executive.runtime import observed_fn
     from live_bt.maps.occupancy import OccupancyGrid
-    from live_bt.mission.robot_runtime import observed_fn
 
     data = np.zeros((40, 40), dtype=np.int8)
     data[:, 20] = 100                                        # a wall at x = 2.0 m

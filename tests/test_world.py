@@ -13,11 +13,11 @@ from scipy import ndimage
 from live_bt.errors import InputError
 from live_bt.geometry import Pose2D
 from live_bt.maps.convert import rasterize
+from live_bt.maps.navgrid import NavGrid
 from live_bt.maps.occupancy import OccupancyGrid
 from live_bt.maps.vectormap import VectorMap, load_vectormap, save_vectormap
-from live_bt.navgrid import NavGrid
-from live_bt.visibility import location_visibility
-from live_bt.world import load_world, shipped_world
+from live_bt.maps.visibility import location_visibility
+from live_bt.world.world_file import load_world, shipped_world
 
 # ---------------------------------------------------------------- the shipped apartment
 

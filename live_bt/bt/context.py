@@ -10,12 +10,12 @@ from dataclasses import dataclass, field
 from typing import Any, Protocol
 
 from ..clock import Clock
+from ..executive.waypoint_manager import WaypointManager
 from ..robot import FailureReason, RobotPlugin
-from ..waypoint_manager import WaypointManager
 
 
 class ServerHandle(Protocol):
-    """The part of live_bt.search_server.SearchServer the nodes call."""
+    """The part of live_bt.team.search_server.SearchServer the nodes call."""
 
     def plan_for(self, robot: str) -> Any: ...
     def plan_version(self, robot: str) -> int: ...

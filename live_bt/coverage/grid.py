@@ -53,7 +53,7 @@ class PlanningGrid:
 
     def inflated_free(self, radius: float) -> np.ndarray:
         """Cells where a robot centre may be: at least ``radius`` from the edge of every blocked cell (the
-        same rule as live_bt.navgrid.NavGrid, so a plan's cells are free for the robots' navigation too)."""
+        same rule as live_bt.maps.navgrid.NavGrid, so a plan's cells are free for the robots' navigation too)."""
         key = round(float(radius), 4)
         if key not in self._inflated:
             edge = ndimage.distance_transform_edt(~self.blocked) * self.resolution - 0.5 * self.resolution

@@ -12,7 +12,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from ..errors import SourceLocation
-from .located import YList, YMap, location_of
+from ..located import YList, YMap, location_of
 from .problems import Problems, suggest
 
 

@@ -15,9 +15,9 @@ from pathlib import Path
 from typing import Any
 
 from ..errors import InputError, LiveBtError, SourceLocation
+from ..located import YList, YMap, load_located, location_of
 from ..robot import RobotModel
 from .fields import check_mapping
-from .located import YList, YMap, load_located, location_of
 from .problems import Problems, ValidationFailed, suggest
 from .schema import CAMERA, LIDAR, LIVE, MODEL, PLANNER, ROBOT, RUN, SERVER, TOP
 from .tree_spec import TreeDecl, parse_tree
@@ -231,17 +231,17 @@ def _check_section_params(live: dict, server: dict, data: YMap, problems: Proble
     live_map, server_map = data.get("live"), data.get("server")
     checks = []
     try:
-        from ..feature_classifier import ClassifierParams
+        from ..perception.feature_classifier import ClassifierParams
         checks.append((ClassifierParams.from_dict, live.get("classifier"), live_map, "live.classifier"))
     except ImportError:
         pass
     try:
-        from ..inspection_regions import RegionParams
+        from ..perception.region_tracker import RegionParams
         checks.append((RegionParams.from_dict, live.get("regions"), live_map, "live.regions"))
     except ImportError:
         pass
     try:
-        from ..region_registry import RegistryParams
+        from ..team.region_registry import RegistryParams
         checks.append((RegistryParams.from_dict, server.get("regions"), server_map, "server.regions"))
     except ImportError:
         pass
@@ -253,7 +253,7 @@ def _check_section_params(live: dict, server: dict, data: YMap, problems: Proble
 
 def _check_world(mission: Mission, data: YMap, problems: Problems) -> None:
     try:
-        from ..world import load_world
+        from ..world.world_file import load_world
     except ImportError:
         return
     try:

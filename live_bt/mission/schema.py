@@ -43,7 +43,7 @@ LIVE: dict[str, Param] = {
     "observed_fraction": Param("float", 0.95, "with skip_observed: a waypoint is observed when this fraction of "
                                               "the cells around it is lidar-seen", minimum=0.0),
     "classifier": Param("mapping", {}, "FeatureClassifier parameters (EnML-like: sigma, thresholds, history)"),
-    "regions": Param("mapping", {}, "InspectionRegions parameters (pooling radius, LTF distance, expiry)"),
+    "regions": Param("mapping", {}, "RegionTracker parameters (pooling radius, LTF distance, expiry)"),
 }
 
 SERVER: dict[str, Param] = {

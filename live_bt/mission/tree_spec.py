@@ -21,8 +21,8 @@ import py_trees
 
 from ..bt.registry import SUBTREE, node_types
 from ..errors import InputError, SourceLocation
+from ..located import YMap, load_located, location_of
 from .fields import Param, check_mapping
-from .located import YMap, load_located, location_of
 from .problems import Problems, suggest
 
 RESERVED = ("name", "children", "child")

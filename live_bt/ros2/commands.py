@@ -153,9 +153,9 @@ def cmd_server(args, stop) -> int:
 def _write(out: str, choice, server, log, end: float, reason: str) -> None:
     from pathlib import Path
 
+    from ..executive.mission_run import experiment_setting
     from ..results.result_record import build_result
     from ..results.writer import write_run
-    from ..runner import experiment_setting
 
     kinds = {e.name: e.model.kind for e in choice.mission.team}
     for name, rec in server.robots.items():      # the server knows each robot's end, not its tree states
@@ -177,13 +177,13 @@ def _robot_plugin(entry) -> tuple[str, dict[str, Any]]:
 
 def cmd_robot(args, stop) -> int:
     from ..bt.context import RobotContext
-    from ..mission.robot_runtime import RobotRuntime, observed_fn
+    from ..executive.mission_run import _perception
+    from ..executive.runtime import RobotRuntime, observed_fn
+    from ..executive.waypoint_manager import WaypointManager
     from ..mission.tree_spec import build_tree
     from ..plugins import load_plugin
     from ..results.run_log import RunLog
     from ..robot import PluginContext
-    from ..runner import _perception
-    from ..waypoint_manager import WaypointManager
     from .ros_node import RosNode
     from .team_setup import choose_run, local_search_map
     from .transport import RemoteServer

@@ -147,8 +147,8 @@ class SimRosWorld:
         from std_msgs.msg import String
 
         from ..clock import SimClock
+        from ..executive.mission_run import _make_robots
         from ..robot import PluginContext
-        from ..runner import _make_robots
         from .ros_node import reliable_latched
         from .transport import STATUS_TOPIC
 

@@ -26,9 +26,9 @@ class RunChoice:
 
 def choose_run(mission_name: str, seed: int | None = None, initial_condition: int | None = None,
                targets: int | None = None, overrides: dict[str, str] | None = None) -> RunChoice:
+    from ..executive.mission_run import _choice
     from ..mission.loader import load_mission
-    from ..runner import _choice
-    from ..world import load_world
+    from ..world.world_file import load_world
 
     mission = load_mission(mission_name, overrides=overrides)
     world = mission.world or load_world(mission.world_path)
@@ -63,7 +63,7 @@ def team_specs(choice: RunChoice) -> list:
 
 def build_server(choice: RunChoice, clock):
     """The SearchServer of the run, configured exactly as the in-process runner configures it."""
-    from ..runner import _make_server
+    from ..executive.mission_run import _make_server
 
     return _make_server(choice.mission, choice.world, team_specs(choice), choice.targets, clock, choice.seed)
 
@@ -72,7 +72,7 @@ def local_search_map(choice: RunChoice):
     """A search map like the server's (same grid and parameters), for a robot's own camera-seen layer."""
     import numpy as np
 
-    from ..search_map import SearchMap, SearchMapParams
+    from ..team.search_map import SearchMap, SearchMapParams
 
     srv = choice.mission.server
     grid = choice.world.static_grid(srv["grid_resolution"])

@@ -32,7 +32,7 @@ from typing import Any
 from ..detection import Detection
 from ..geometry import Pose2D
 from ..robot import FailureReason, PoseEstimate
-from ..search_server import PriorityWaypoint, Transport
+from ..team.search_server import PriorityWaypoint, Transport
 from .convert import (
     BadMessage,
     check_frame,
@@ -73,7 +73,7 @@ class ServerTopicsConfig:
 
 
 class ServerNode:
-    """Serves ``server`` (a live_bt.search_server.SearchServer) on ``ros`` (a RosNode); see the module docstring."""
+    """Serves ``server`` (a team.search_server.SearchServer) on ``ros`` (a RosNode); see the module docstring."""
 
     def __init__(self, server, ros, limits: GateLimits | None = None, config: ServerTopicsConfig | None = None,
                  run_log=None):

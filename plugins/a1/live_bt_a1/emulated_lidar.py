@@ -10,7 +10,7 @@ from __future__ import annotations
 import numpy as np
 
 from live_bt.geometry import Pose2D
-from live_bt.raycast import RayCaster
+from live_bt.maps.raycast import RayCaster
 from live_bt.robot import LidarModel
 from live_bt.scan import LaserScan, beam_angles
 

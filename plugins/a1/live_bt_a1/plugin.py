@@ -144,7 +144,7 @@ class A1Plugin(RobotPlugin):
         world = context.world
         if world is None or not hasattr(world, "static_grid"):
             return None
-        from live_bt.navgrid import NavGrid
+        from live_bt.maps.navgrid import NavGrid
 
         inflation = self.params.inflation if self.params.inflation is not None else self.model.footprint_radius
         key = ("a1_navgrid", round(self.params.plan_resolution, 6), round(float(inflation), 6))

@@ -17,7 +17,7 @@ import numpy as np
 
 from live_bt.detection import Detection
 from live_bt.geometry import Pose2D
-from live_bt.raycast import RayCaster
+from live_bt.maps.raycast import RayCaster
 from live_bt.robot import CameraModel
 
 from .detector_model import DetectorModel

@@ -1,6 +1,6 @@
 """Compiled geometry kernels of the simulator: beams against moving circles, a footprint against segments.
 
-Static geometry (walls, clutter, targets) is cast with live_bt.raycast; people and the other robots
+Static geometry (walls, clutter, targets) is cast with live_bt.maps.raycast; people and the other robots
 move every step, so they are discs intersected analytically here: a beam p + t d meets the circle
 |q - c| = r at t = b - sqrt(b^2 - (|c - p|^2 - r^2)) with b = d . (c - p).
 """

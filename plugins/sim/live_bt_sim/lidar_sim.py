@@ -1,6 +1,6 @@
 """Simulated 2D lidar: analytic ray cast from the true pose against walls, clutter, targets, people and robots.
 
-Static geometry goes through live_bt.raycast.RayCaster (built once per world); moving discs (people,
+Static geometry goes through live_bt.maps.raycast.RayCaster (built once per world); moving discs (people,
 other robots) are intersected per scan. Hits get Gaussian range noise; beams without a return read
 inf and a small random fraction drops out as NaN, as a real LaserScan does.
 """
@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from live_bt.raycast import RayCaster
+from live_bt.maps.raycast import RayCaster
 from live_bt.robot import LidarModel
 from live_bt.scan import LaserScan, beam_angles
 

@@ -15,7 +15,7 @@ from live_bt_a1.carrot_planner import REACHED, STUCK, CarrotParams, CarrotPlanne
 
 from live_bt.detection import Detection
 from live_bt.geometry import Pose2D
-from live_bt.navgrid import NavGrid, polyline_length
+from live_bt.maps.navgrid import NavGrid, polyline_length
 from live_bt.robot import FailureReason, GoalHandle, NavStatus, PoseEstimate, RobotModel, RobotPlugin
 from live_bt.scan import LaserScan
 

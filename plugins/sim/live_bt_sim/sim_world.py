@@ -1,6 +1,6 @@
 """The one simulated world of a run: geometry, people, every sim robot, stepped with a fixed dt on the SimClock.
 
-Built from a live_bt.world.World (static map, clutter, targets, people) and the run's seed, and kept
+Built from a live_bt.world.world_file.World (static map, clutter, targets, people) and the run's seed, and kept
 in ``context.shared['sim_world']`` so all sim robots of a run share it. When the clock advances the
 world sub-steps in fixed ``dt`` steps (time left over waits for the next advance), so a run is the
 same bit for bit whatever tick the executive uses. Every random stream is derived from (seed, name of
@@ -14,8 +14,8 @@ import zlib
 import numpy as np
 
 from live_bt.geometry import Pose2D
-from live_bt.navgrid import NavGrid
-from live_bt.raycast import RayCaster
+from live_bt.maps.navgrid import NavGrid
+from live_bt.maps.raycast import RayCaster
 
 from .camera_sim import TargetGeometry
 from .config import WorldParams

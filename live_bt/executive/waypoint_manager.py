@@ -13,7 +13,7 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import Any
 
-from .geometry import Pose2D
+from ..geometry import Pose2D
 
 
 class WaypointState(enum.Enum):

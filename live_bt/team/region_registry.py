@@ -1,6 +1,6 @@
 """The team's inspection-region registry, kept by the search server.
 
-Each robot's LIVE tracker (live_bt.inspection_regions) reports its own regions; the registry merges
+Each robot's LIVE tracker (live_bt.perception.region_tracker) reports its own regions; the registry merges
 them into team regions (one per place, however many robots saw it), hands each open region to at
 most one robot at a time (a claimed region is not offered to another), and removes regions that a
 camera has already seen (the paper's last filtering step, sec. II-B).
@@ -14,8 +14,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .dataclass_mapping import dataclass_from_mapping
-from .inspection_regions import InspectionRegion
+from ..dataclass_mapping import dataclass_from_mapping
+from ..perception.region_tracker import InspectionRegion
 
 OPEN = "open"
 CLAIMED = "claimed"

@@ -12,7 +12,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy import ndimage
 
-from .maps.convert import rasterize
+from .convert import rasterize
 from .navgrid import NavGrid
 from .raycast import RayCaster
 

@@ -18,8 +18,8 @@ import numpy as np
 from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import dijkstra
 
-from .errors import InputError
-from .geometry import Pose2D
+from ..errors import InputError
+from ..geometry import Pose2D
 
 
 @dataclass

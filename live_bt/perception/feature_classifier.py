@@ -30,10 +30,10 @@ import numpy as np
 from numba import njit
 from scipy.spatial import cKDTree
 
-from . import raycast
-from .errors import InputError
-from .geometry import Pose2D
-from .scan import LaserScan
+from ..errors import InputError
+from ..geometry import Pose2D
+from ..maps import raycast
+from ..scan import LaserScan
 
 LTF, STF, DF = 0, 1, 2
 LABEL_NAMES = {LTF: "LTF", STF: "STF", DF: "DF"}

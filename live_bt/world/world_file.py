@@ -23,12 +23,12 @@ import numpy as np
 import yaml
 from scipy import ndimage
 
-from .errors import InputError, SourceLocation
-from .geometry import Pose2D
-from .geometry import densify as _densify
-from .maps.convert import rasterize
-from .maps.occupancy import OccupancyGrid
-from .maps.vectormap import VectorMap, load_vectormap
+from ..errors import InputError, SourceLocation
+from ..geometry import Pose2D
+from ..geometry import densify as _densify
+from ..maps.convert import rasterize
+from ..maps.occupancy import OccupancyGrid
+from ..maps.vectormap import VectorMap, load_vectormap
 
 DIFFICULTIES = ("easy", "medium", "hard")
 # a start pose or a person's route closer than this to a map segment is "inside a wall"
@@ -298,8 +298,8 @@ def _read_map(r: _Reader, root: _Map, path: Path) -> tuple[Path, VectorMap]:
     if not map_path.is_file():
         raise r.err(f"map file {map_path} not found (paths are relative to the world file)", root.lines["map"], "map")
     if map_path.suffix in (".yaml", ".yml"):
-        from .maps.convert import extract_segments  # ROS map_server map: walls become segments
-        from .maps.occupancy import load_ros_map
+        from ..maps.convert import extract_segments  # ROS map_server map: walls become segments
+        from ..maps.occupancy import load_ros_map
         vmap = extract_segments(load_ros_map(map_path))
     elif map_path.suffix in (".txt", ".json"):
         vmap = load_vectormap(map_path)

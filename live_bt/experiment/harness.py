@@ -58,7 +58,7 @@ def run_mission_trial(trial: Trial, trial_dir: Path, bag: bool = False, plots: b
     ``bag`` / ``plots`` choose which run outputs are written (bags are off by default: they cost more
     time than the plots and a bench does not read them).
     """
-    from ..runner import run_mission
+    from ..executive.mission_run import run_mission
 
     return run_mission(trial.setting, seed=trial.seed, initial_condition=trial.initial_condition,
                        targets=trial.target_set, out_dir=trial_dir, bag=bag, plots=plots)

@@ -30,7 +30,7 @@ import numpy as np
 from numba import njit
 from scipy.spatial import cKDTree
 
-from .errors import InputError
+from ..errors import InputError
 from .feature_classifier import LTF, STF, Classification
 
 
@@ -149,7 +149,7 @@ def _any_within(queries: np.ndarray, points: np.ndarray, radius: float) -> np.nd
     return out
 
 
-class InspectionRegions:
+class RegionTracker:
     """Region tracker: feed it classified scans (``update``) or other trackers' regions (``merge``)."""
 
     def __init__(self, params: RegionParams | None = None, id_prefix: str = "r"):
@@ -322,11 +322,11 @@ class InspectionRegions:
     # ------------------------------------------------------------------ selection helpers
     def nearest_region(self, robot_xy, navgrid, camera, segments, **kwargs):
         """The open region nearest by path for a robot, with its priority waypoint (region_selection)."""
-        from .region_selection import nearest_region
+        from ..team.viewpoints import nearest_region
 
         return nearest_region(self.open_regions(), robot_xy, navgrid, camera, segments, **kwargs)
 
     def priority_waypoint(self, region, navgrid, camera, segments, **kwargs):
-        from .region_selection import priority_waypoint
+        from ..team.viewpoints import priority_waypoint
 
         return priority_waypoint(region, navgrid, camera, segments, **kwargs)

@@ -12,7 +12,7 @@ from typing import Any
 
 import yaml
 
-from ..errors import InputError, SourceLocation
+from .errors import InputError, SourceLocation
 
 SCALAR_TAGS = {f"tag:yaml.org,2002:{t}" for t in ("str", "int", "float", "bool", "null", "timestamp")}
 
@@ -151,7 +151,7 @@ def load_located(path: str | Path, display: str | None = None) -> Any:
     builder = _Builder(file)
     data = builder.build(node)
     if builder.errors:
-        from .problems import ValidationFailed
+        from .mission.problems import ValidationFailed
 
         raise ValidationFailed(builder.errors)
     return data

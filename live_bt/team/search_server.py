@@ -20,18 +20,18 @@ from typing import Any
 
 import numpy as np
 
-from .clock import Clock
-from .coverage import plan_coverage, replan_coverage
-from .detection import Detection
-from .errors import InputError
-from .fov import FoV
-from .geometry import Pose2D
-from .maps.convert import rasterize
-from .navgrid import NavGrid
+from ..clock import Clock
+from ..coverage import plan_coverage, replan_coverage
+from ..detection import Detection
+from ..errors import InputError
+from ..fov import FoV
+from ..geometry import Pose2D
+from ..maps.convert import rasterize
+from ..maps.navgrid import NavGrid
+from ..robot import FailureReason, PoseEstimate
 from .region_registry import RegionRegistry, RegistryParams, TeamRegion
-from .region_selection import priority_waypoint
-from .robot import FailureReason, PoseEstimate
 from .search_map import SearchMap, SearchMapParams
+from .viewpoints import priority_waypoint
 
 SETTINGS = ("lidar_cpp", "visual_cpp")
 

@@ -16,15 +16,15 @@ from difflib import get_close_matches
 from pathlib import Path
 from typing import Any
 
-from .bt.context import RobotContext
-from .clock import SimClock, WallClock
-from .errors import InputError, LiveBtError, SourceLocation
-from .geometry import Pose2D
-from .mission.loader import Mission, load_mission
-from .mission.robot_runtime import RobotRuntime, observed_fn
-from .mission.tree_spec import build_tree
-from .plugins import load_plugin
-from .robot import FailureReason, PluginContext
+from ..bt.context import RobotContext
+from ..clock import SimClock, WallClock
+from ..errors import InputError, LiveBtError, SourceLocation
+from ..geometry import Pose2D
+from ..mission.loader import Mission, load_mission
+from ..mission.tree_spec import build_tree
+from ..plugins import load_plugin
+from ..robot import FailureReason, PluginContext
+from .runtime import RobotRuntime, observed_fn
 from .waypoint_manager import WaypointManager
 
 Progress = Callable[[dict[str, Any]], None]
@@ -83,7 +83,7 @@ def _refused(entry, call):
 
 
 def _make_robots(mission: Mission, world, targets: list[str], ic: int, context: PluginContext):
-    from .coverage.team import RobotSpec
+    from ..coverage.team import RobotSpec
 
     plugins, specs = {}, []
     start_poses = world.initial_conditions[ic] if world.initial_conditions else {}
@@ -134,7 +134,7 @@ check_simulated_params = check_plugin_params   # earlier name
 
 
 def _make_server(mission: Mission, world, specs, targets, clock, seed):
-    from .search_server import SearchServer, ServerConfig
+    from ..team.search_server import SearchServer, ServerConfig
 
     srv = mission.server
     config = ServerConfig(setting=mission.setting, live=bool(mission.live["enabled"]),
@@ -148,11 +148,11 @@ def _make_server(mission: Mission, world, specs, targets, clock, seed):
 def _perception(mission: Mission, world, name: str):
     if not mission.live["enabled"]:
         return None, None
-    from .feature_classifier import ClassifierParams, FeatureClassifier
-    from .inspection_regions import InspectionRegions, RegionParams
+    from ..perception.feature_classifier import ClassifierParams, FeatureClassifier
+    from ..perception.region_tracker import RegionParams, RegionTracker
 
     classifier = FeatureClassifier(world.map, ClassifierParams.from_dict(mission.live["classifier"]))
-    regions = InspectionRegions(RegionParams.from_dict(mission.live["regions"]), id_prefix=f"{name}:")
+    regions = RegionTracker(RegionParams.from_dict(mission.live["regions"]), id_prefix=f"{name}:")
     return classifier, regions
 
 
@@ -168,12 +168,12 @@ class MissionRun:
 
     def __init__(self, mission: Mission, seed: int, initial_condition: int, target_set: int,
                  time_limit: float | None = None):
-        from .results.run_log import RunLog
+        from ..results.run_log import RunLog
 
         self.mission = mission
         world = mission.world
         if world is None:
-            from .world import load_world
+            from ..world.world_file import load_world
 
             world = mission.world = load_world(mission.world_path)
         self.world = world
@@ -281,7 +281,7 @@ class MissionRun:
         return reason
 
     def result(self) -> dict[str, Any]:
-        from .results.result_record import build_result
+        from ..results.result_record import build_result
 
         sim = self.context.shared.get("sim_world")
         truth = getattr(sim, "truth", None) if sim is not None else None
@@ -310,7 +310,7 @@ def prepare_run(mission: Mission | str | os.PathLike, seed: int | None = None, i
         mission = load_mission(mission.path, overrides=overrides)
     world = mission.world
     if world is None:
-        from .world import load_world
+        from ..world.world_file import load_world
 
         world = mission.world = load_world(mission.world_path)
     run = mission.run
@@ -340,7 +340,7 @@ def run_mission(mission: Mission | str | os.PathLike, seed: int | None = None, i
         run.close()
     result["wall_time"] = round(time.perf_counter() - wall0, 3)
     if out_dir is not None:
-        from .results.writer import write_run
+        from ..results.writer import write_run
 
         path = write_run(Path(out_dir), run.log, result, world=run.world, plots=plots, bag=bag)
         result["out_dir"] = str(path)

@@ -21,8 +21,8 @@ from typing import Any
 import numpy as np
 from numba import njit
 
-from .errors import InputError
-from .fov import FoV
+from ..errors import InputError
+from ..fov import FoV
 
 # number of diamond-angle bins of the visibility polygon (about 0.1 deg each: 2.5 cm at 15 m)
 _N_BINS = 4096
@@ -171,7 +171,7 @@ class SearchMap:
     def camera_seen_at(self, xy: np.ndarray) -> np.ndarray:
         """Whether each (N, 2) world point lies in a camera-seen cell (False outside the grid).
 
-        This is the ``camera_seen_fn`` InspectionRegions.update expects."""
+        This is the ``camera_seen_fn`` RegionTracker.update expects."""
         rows, cols, ok = self.world_to_cell(xy)
         return self.camera_seen[rows, cols] & ok
 

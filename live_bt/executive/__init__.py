@@ -1,0 +1,1 @@
+"""The executive: assembles a run and drives each robot's tree, perception and server link."""

@@ -1,0 +1,1 @@
+"""LIVE perception on one robot: LTF / STF / DF classification and the inspection-region tracker."""

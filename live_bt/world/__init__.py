@@ -1,0 +1,1 @@
+"""Worlds: the map, targets, clutter, people, initial conditions and target sets of a bench world."""
