@@ -30,9 +30,10 @@ def main() -> int:
     from live_bt.geometry import Pose2D
     from live_bt.robot import PoseEstimate
     from live_bt.ros2.convert import fov_markers
+    from live_bt.ros2.remote_server import RemoteServer
     from live_bt.ros2.ros_node import RosNode
+    from live_bt.ros2.server_node import ServerNode
     from live_bt.ros2.team_setup import build_server, choose_run, local_search_map
-    from live_bt.ros2.transport import RemoteServer, ServerNode
 
     choice = choose_run("live_short", initial_condition=1, targets=0)
     server = build_server(choice, SimClock())
@@ -40,7 +41,8 @@ def main() -> int:
     sros, rros = RosNode("bench_server"), RosNode("bench_robot")
     node = ServerNode(server, sros)
     grid, sm = local_search_map(choice)
-    remote = RemoteServer(rros, "hsr", list(server.robots), grid, copy.deepcopy(sm), server.clock)
+    remote = RemoteServer(rros, "hsr", list(server.robots), grid, copy.deepcopy(sm), server.clock,
+                          server.config.setting)
     sros.start()
     rros.start()
     try:

@@ -10,10 +10,11 @@ from py_trees.common import Status
 
 from live_bt.bt.context import RobotContext
 from live_bt.clock import SimClock
-from live_bt.executive.waypoint_manager import PriorityWaypoint, WaypointManager
+from live_bt.executive.waypoint_manager import WaypointManager
 from live_bt.geometry import Pose2D
 from live_bt.mission.tree_spec import build_tree, load_tree_file
 from live_bt.robot import FailureReason, NavStatus
+from live_bt.team.port import PriorityWaypoint
 
 WAYPOINTS = [(1, 0, 0), (2, 0, 0), (3, 0, 0)]
 

@@ -162,8 +162,8 @@ def test_without_rclpy_the_plugin_says_what_to_install(monkeypatch):
 
 def test_nothing_imports_rclpy_at_import_time():
     code = ("import sys, live_bt, live_bt.executive.mission_run, live_bt.cli, live_bt_hsr.plugin, "
-            "live_bt.ros2.commands, "
-            "live_bt.ros2.transport, live_bt.ros2.convert; sys.exit(1 if 'rclpy' in sys.modules else 0)")
+            "live_bt.ros2.commands, live_bt.ros2.server_node, live_bt.ros2.remote_server, "
+            "live_bt.ros2.convert; sys.exit(1 if 'rclpy' in sys.modules else 0)")
     assert subprocess.run([sys.executable, "-c", code]).returncode == 0
 
 

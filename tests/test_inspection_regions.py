@@ -421,6 +421,9 @@ class _Server:
     def observe(self, robot, estimate, fovs, regions, detections):
         self.fovs.append(fovs)
 
+    def teammate_poses(self, robot):
+        return {}
+
 
 def _runtime(robot, team_poses=None, name="a"):
     from types import SimpleNamespace

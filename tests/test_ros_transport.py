@@ -25,9 +25,10 @@ class Rig:
     def __init__(self, choice, template):
         import copy
 
+        from live_bt.ros2.remote_server import RemoteServer
         from live_bt.ros2.ros_node import RosNode
+        from live_bt.ros2.server_node import ServerNode
         from live_bt.ros2.team_setup import local_search_map
-        from live_bt.ros2.transport import RemoteServer, ServerNode
 
         self.choice = choice
         self.server = copy.deepcopy(template)    # planning takes seconds: done once per module
@@ -37,7 +38,7 @@ class Rig:
         self.sros.start()
         self.rros = RosNode("robot_hsr")
         grid, sm = local_search_map(self.choice)
-        self.remote = RemoteServer(self.rros, "hsr", ["a1", "hsr"], grid, sm, self.clock)
+        self.remote = RemoteServer(self.rros, "hsr", ["a1", "hsr"], grid, sm, self.clock, choice.mission.setting)
         self.rros.start()
         pubs = [self.remote._pose_pub, self.remote._fov_pub, self.remote._regions_pub, self.remote._det_pub,
                 self.remote._req_pub]
@@ -115,7 +116,7 @@ def test_plans_observations_detections_and_failures_round_trip(rig):
     # a failure report takes the robot out; a replan request bumps the other robot's plan
     remote.report_failure("hsr", "bumped")
     assert rig.pump(lambda: "hsr" not in remote.healthy_robots())
-    assert srv.failures[0][:2] == ("hsr", "bumped") and remote.robots["hsr"].reason == "bumped"
+    assert srv.failures[0][:2] == ("hsr", "bumped") and remote.failed_robots()["hsr"] == "bumped"
     remote.request_replan(["a1"])
     assert rig.pump(lambda: srv.plan_version("a1") == 2)
 

@@ -17,8 +17,9 @@ from live_bt.geometry import Pose2D
 from live_bt.maps.convert import rasterize
 from live_bt.maps.vectormap import VectorMap
 from live_bt.robot import FailureReason, PoseEstimate
+from live_bt.team.port import PriorityWaypoint
 from live_bt.team.region_registry import CLAIMED, INSPECTED, NO_VIEWPOINT, OPEN, RegionRegistry
-from live_bt.team.search_server import InProcessTransport, PriorityWaypoint, SearchServer, ServerConfig
+from live_bt.team.search_server import SearchServer, ServerConfig
 
 
 @dataclass
@@ -203,17 +204,16 @@ def test_reallocation_replans_survivor_over_unobserved_work():
     assert server.replans and server.replans[-1][1] == ["a1"]
 
 
-def test_request_replan_subset_and_transport():
+def test_request_replan_of_a_subset():
     server, _ = make_server()
     server.initial_plans()
-    transport = InProcessTransport(server)
-    transport.request_replan(["hsr"])
+    before = server.plan_for("a1")
+    server.request_replan(["hsr"])
     assert server.plan_version("hsr") == 2 and server.plan_version("a1") == 1
-    version, plan = transport.plan("hsr")
-    assert version == 2 and plan is server.plan_for("hsr")
-    transport.observe("a1", est(2, 3), [], [], [Detection("left", 2, 4.5, 1.0, "a1")])
-    transport.report_failure("hsr", FailureReason.FELL)
-    assert server.robots["hsr"].failed and not transport.done()
+    assert server.plan_for("a1") is before and server.replans[-1][1] == ["hsr"]
+    server.report_failure("hsr", FailureReason.FELL)
+    server.request_replan(["hsr"])                       # a failed robot is not replanned
+    assert server.plan_version("hsr") == 2 and not server.done()
 
 
 def test_config_errors_are_clear():

@@ -6,8 +6,9 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from live_bt.executive.waypoint_manager import PriorityWaypoint, WaypointManager, WaypointState
+from live_bt.executive.waypoint_manager import WaypointManager, WaypointState
 from live_bt.geometry import Pose2D
+from live_bt.team.port import PriorityWaypoint
 
 PATH = [Pose2D(float(i), 0.0) for i in range(5)]
 
@@ -90,25 +91,3 @@ def test_replan_during_a_priority_visit_keeps_the_visit():
 def test_bad_interval_refused():
     with pytest.raises(ValueError, match="min_priority_interval"):
         WaypointManager(-1.0)
-
-
-def test_observed_fn_reads_the_layer_the_planner_covers_for():
-    from types import SimpleNamespace
-
-    import numpy as np
-
-    from live_bt.executive.runtime import observed_fn
-    from live_bt.maps.occupancy import OccupancyGrid
-
-    data = np.zeros((40, 40), dtype=np.int8)
-    data[:, 20] = 100                                        # a wall at x = 2.0 m
-    grid = OccupancyGrid(data, 0.1, Pose2D(0.0, 0.0, 0.0))
-    lidar = np.zeros((40, 40), bool)
-    lidar[:, :20] = True                                    # the left half seen by a lidar
-    camera = np.zeros((40, 40), bool)
-    server = SimpleNamespace(grid=grid, search_map=SimpleNamespace(lidar_seen=lidar, camera_seen=camera))
-    seen_by_lidar = observed_fn(server, "lidar_cpp", radius=0.5, fraction=0.9)
-    seen_by_camera = observed_fn(server, "visual_cpp", radius=0.5, fraction=0.9)
-    assert seen_by_lidar(Pose2D(1.0, 2.0)) and not seen_by_lidar(Pose2D(3.0, 2.0))
-    assert seen_by_lidar(Pose2D(1.6, 2.0))                  # the wall cells next to it do not count
-    assert not seen_by_camera(Pose2D(1.0, 2.0))

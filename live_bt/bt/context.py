@@ -7,22 +7,11 @@ context also records what the status view shows (current node, state) and the la
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Any, Protocol
 
 from ..clock import Clock
 from ..executive.waypoint_manager import WaypointManager
 from ..robot import FailureReason, RobotPlugin
-
-
-class ServerHandle(Protocol):
-    """The part of live_bt.team.search_server.SearchServer the nodes call."""
-
-    def plan_for(self, robot: str) -> Any: ...
-    def plan_version(self, robot: str) -> int: ...
-    def release_region(self, robot: str, region_id: Any, inspected: bool) -> None: ...
-    def report_failure(self, robot: str, reason: FailureReason) -> None: ...
-    def request_replan(self, robots: list[str] | None = None) -> dict: ...
-    def done(self) -> bool: ...
+from ..team.port import ServerPort
 
 
 @dataclass
@@ -33,7 +22,7 @@ class RobotContext:
     robot: RobotPlugin
     clock: Clock
     waypoints: WaypointManager
-    server: ServerHandle
+    server: ServerPort
     state: str = "starting"                 # what the status view prints: covering, inspecting, recovering, ...
     current_node: str = ""
     last_failure: FailureReason | None = None

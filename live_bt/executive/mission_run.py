@@ -13,6 +13,7 @@ import sys
 import time
 from collections.abc import Callable
 from difflib import get_close_matches
+from functools import partial
 from pathlib import Path
 from typing import Any
 
@@ -24,7 +25,7 @@ from ..mission.loader import Mission, load_mission
 from ..mission.tree_spec import build_tree
 from ..plugins import load_plugin
 from ..robot import FailureReason, PluginContext
-from .runtime import RobotRuntime, observed_fn
+from .runtime import RobotRuntime
 from .waypoint_manager import WaypointManager
 
 Progress = Callable[[dict[str, Any]], None]
@@ -195,7 +196,8 @@ class MissionRun:
         live = mission.live
         for entry in mission.team:
             wpm = WaypointManager(live["min_priority_interval"], live["skip_observed"],
-                                  observed_fn(self.server, mission.setting, 1.0, live["observed_fraction"]))
+                                  partial(self.server.waypoint_observed, radius=1.0,
+                                          fraction=live["observed_fraction"]))
             ctx = RobotContext(entry.name, self.plugins[entry.name], self.clock, wpm, self.server)
             tree = build_tree(mission.tree, ctx)
             classifier, regions = _perception(mission, world, entry.name)

@@ -6,7 +6,8 @@ all to the search server (which counts it as the heartbeat), and offers the wayp
 priority waypoint when it is ready for one. ``tick`` ticks the robot's behavior tree once.
 
 The runtimes of one team share ``team_poses`` (robot -> latest pose): the other robots' bodies are
-unmapped obstacles to this robot's lidar, so their positions go to the region tracker as ``teammates``.
+unmapped obstacles to this robot's lidar, so their positions go to the region tracker as ``teammates``
+(from the server port's ``teammate_poses`` while ``team_poses`` knows no other robot).
 With LIVE the FoVs sent to the server are placed with the classifier's pose (the estimate aligned to
 the map), so the search map marks the cells the sensors really covered.
 """
@@ -23,12 +24,13 @@ from ..bt.context import RobotContext
 from ..fov import camera_triangle, lidar_rectangle
 from ..geometry import Pose2D
 from ..robot import RobotPlugin
+from ..team.port import ServerPort
 
 
 class RobotRuntime:
     """Per-robot state of a run (see the module docstring)."""
 
-    def __init__(self, name: str, plugin: RobotPlugin, ctx: RobotContext, tree, server, run_log,
+    def __init__(self, name: str, plugin: RobotPlugin, ctx: RobotContext, tree, server: ServerPort, run_log,
                  classifier=None, regions=None, truth_pose=None, team_poses: dict[str, Pose2D] | None = None):
         self.name = name
         self.plugin = plugin
@@ -85,14 +87,11 @@ class RobotRuntime:
         self._offer_priority(now, pose)
 
     def teammates(self) -> np.ndarray:
-        """(M, 2) latest positions of the other robots of the team (``team_poses``, else the server's records)."""
+        """(M, 2) latest positions of the other robots of the team (``team_poses``, else the server port's)."""
         poses = dict(self.team_poses)
         if len(poses) <= 1:
-            robots = getattr(self.server, "robots", None)
-            for name, rec in (robots.items() if isinstance(robots, dict) else ()):
-                p = getattr(rec, "pose", None)
-                if isinstance(p, Pose2D):
-                    poses.setdefault(name, p)
+            for name, pose in self.server.teammate_poses(self.name).items():
+                poses.setdefault(name, pose)
         return np.array([[p.x, p.y] for n, p in poses.items() if n != self.name], dtype=float).reshape(-1, 2)
 
     def _offer_priority(self, now: float, pose: Pose2D) -> None:
@@ -157,19 +156,3 @@ class RobotRuntime:
                 "regions": self.region_count, "recoveries": self.ctx.recoveries,
                 "failure": str(self.ctx.last_failure) if self.ctx.failed and self.ctx.last_failure else None}
 
-
-def observed_fn(server, setting: str, radius: float, fraction: float):
-    """``observed(pose)``: whether ``fraction`` of the cells within ``radius`` of a waypoint are already seen."""
-    def observed(pose: Pose2D) -> bool:
-        sm = server.search_map
-        layer = np.asarray(sm.camera_seen if setting == "visual_cpp" else sm.lidar_seen, dtype=bool)
-        grid = server.grid
-        r = max(1, int(round(radius / grid.resolution)))
-        rows, cols = grid.world_to_cell(np.array([[pose.x, pose.y]]))
-        r0, c0 = int(np.asarray(rows).ravel()[0]), int(np.asarray(cols).ravel()[0])
-        h, w = layer.shape
-        win = layer[max(r0 - r, 0):min(r0 + r + 1, h), max(c0 - r, 0):min(c0 + r + 1, w)]
-        free = np.asarray(grid.data, dtype=np.int16)[max(r0 - r, 0):min(r0 + r + 1, h),
-                                                     max(c0 - r, 0):min(c0 + r + 1, w)] == 0
-        return bool(free.any() and win[free].mean() >= fraction)
-    return observed

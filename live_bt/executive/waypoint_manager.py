@@ -10,10 +10,10 @@ from __future__ import annotations
 
 import enum
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass
 from typing import Any
 
 from ..geometry import Pose2D
+from ..team.port import PriorityWaypoint
 
 
 class WaypointState(enum.Enum):
@@ -21,14 +21,6 @@ class WaypointState(enum.Enum):
     FOLLOWING = "following"  # heading for global waypoint ``index``
     PRIORITY = "priority"    # visiting a priority waypoint; the global index is kept for the resume
     DONE = "done"            # every global waypoint reached (or skipped)
-
-
-@dataclass(frozen=True)
-class PriorityWaypoint:
-    """A pose from which the camera sees an inspection region (as the server's offer_region returns it)."""
-
-    region_id: Any
-    pose: Pose2D
 
 
 class WaypointManager:

@@ -21,6 +21,7 @@ import copy
 import signal
 import sys
 import time
+from functools import partial
 from typing import Any
 
 from ..errors import LiveBtError
@@ -101,8 +102,8 @@ def _overrides(pairs) -> dict[str, str]:
 def cmd_server(args, stop) -> int:
     from ..results.run_log import RunLog
     from .ros_node import RosNode
+    from .server_node import ServerNode
     from .team_setup import build_server, choose_run
-    from .transport import ServerNode
 
     choice = choose_run(args.mission, args.seed, args.initial_condition, args.targets)
     ros = RosNode("live_bt_search_server")
@@ -178,15 +179,15 @@ def _robot_plugin(entry) -> tuple[str, dict[str, Any]]:
 def cmd_robot(args, stop) -> int:
     from ..bt.context import RobotContext
     from ..executive.mission_run import _perception
-    from ..executive.runtime import RobotRuntime, observed_fn
+    from ..executive.runtime import RobotRuntime
     from ..executive.waypoint_manager import WaypointManager
     from ..mission.tree_spec import build_tree
     from ..plugins import load_plugin
     from ..results.run_log import RunLog
     from ..robot import PluginContext
+    from .remote_server import RemoteServer
     from .ros_node import RosNode
     from .team_setup import choose_run, local_search_map
-    from .transport import RemoteServer
 
     choice = choose_run(args.mission, args.seed, args.initial_condition, args.targets, _overrides(args.robot))
     mission, name = choice.mission, args.name
@@ -204,8 +205,7 @@ def cmd_robot(args, stop) -> int:
                                 options={"initial_condition": choice.initial_condition, "targets": choice.targets})
         plugin = load_plugin(plugin_name)(name, entry.model, params, context)
         grid, sm = local_search_map(choice)
-        remote = RemoteServer(ros, name, [e.name for e in mission.team], grid, sm, clock,
-                              mission.server["heartbeat_timeout"])
+        remote = RemoteServer(ros, name, [e.name for e in mission.team], grid, sm, clock, mission.setting)
         ros.start()                                      # every entity exists before the node spins
         _wait_clock(args, clock)
         end = time.monotonic() + args.wait
@@ -216,7 +216,7 @@ def cmd_robot(args, stop) -> int:
             time.sleep(0.05)
         live = mission.live
         wpm = WaypointManager(live["min_priority_interval"], live["skip_observed"],
-                              observed_fn(remote, mission.setting, 1.0, live["observed_fraction"]))
+                              partial(remote.waypoint_observed, radius=1.0, fraction=live["observed_fraction"]))
         ctx = RobotContext(name, plugin, clock, wpm, remote)
         tree = build_tree(mission.tree, ctx)
         classifier, regions = _perception(mission, choice.world, name)

@@ -150,7 +150,7 @@ class SimRosWorld:
         from ..executive.mission_run import _make_robots
         from ..robot import PluginContext
         from .ros_node import reliable_latched
-        from .transport import STATUS_TOPIC
+        from .server_topics import STATUS_TOPIC
 
         if speed <= 0 or dt <= 0:
             raise ValueError("sim-ros needs speed > 0 and dt > 0")

@@ -7,30 +7,35 @@ robots see it, and ends the mission when all targets are found. It also watches 
 whose navigation failed or whose heartbeat stopped is marked failed, its claims are released and,
 with ``reallocate_on_failure``, the survivors are replanned over the work not yet observed.
 
-It is transport-agnostic: robots talk to it through a ``Transport`` (``InProcessTransport`` here; the
-ROS 2 layer adds a networked one with the same methods).
+It implements ``ServerPort`` (port.py), the interface robots call, so in process a robot calls it
+directly; the ROS 2 layer serves it to robot processes whose RemoteServer implements the same port.
 """
 
 from __future__ import annotations
 
 import math
-from abc import ABC, abstractmethod
+from collections.abc import Sequence
 from dataclasses import dataclass, field, replace
 from typing import Any
 
 import numpy as np
+from numpy.typing import NDArray
 
 from ..clock import Clock
-from ..coverage import plan_coverage, replan_coverage
+from ..coverage import RobotPlan, RobotSpec, TeamPlan, plan_coverage, replan_coverage
 from ..detection import Detection
 from ..errors import InputError
 from ..fov import FoV
 from ..geometry import Pose2D
 from ..maps.convert import rasterize
 from ..maps.navgrid import NavGrid
+from ..maps.occupancy import OccupancyGrid
 from ..robot import FailureReason, PoseEstimate
+from ..world.world_file import World
+from .port import PriorityWaypoint, RegionSighting
 from .region_registry import RegionRegistry, RegistryParams, TeamRegion
 from .search_map import SearchMap, SearchMapParams
+from .seen_area import area_seen, planned_layer
 from .viewpoints import priority_waypoint
 
 SETTINGS = ("lidar_cpp", "visual_cpp")
@@ -81,20 +86,12 @@ class ServerConfig:
         return cls(**data)
 
 
-@dataclass(frozen=True)
-class PriorityWaypoint:
-    """A pose from which the camera can see team region ``region_id``."""
-
-    region_id: str
-    pose: Pose2D
-
-
 @dataclass
 class RobotRecord:
     """What the server knows about one robot."""
 
     name: str
-    spec: Any
+    spec: RobotSpec
     last_heard: float
     pose: Pose2D
     failed: bool = False
@@ -105,7 +102,8 @@ class RobotRecord:
 class SearchServer:
     """Central server of the team; see the module docstring. Robot names come from ``team`` specs."""
 
-    def __init__(self, world, team: list, config: ServerConfig, clock: Clock, targets: list[str] | None = None):
+    def __init__(self, world: World, team: list[RobotSpec], config: ServerConfig, clock: Clock,
+                 targets: list[str] | None = None):
         if not team:
             raise InputError("the team is empty", key="team")
         names = [s.name for s in team]
@@ -130,7 +128,7 @@ class SearchServer:
         self.targets = list(targets)
         now = clock.now()
         self.robots = {s.name: RobotRecord(s.name, s, now, s.start) for s in team}
-        self._plans: dict[str, Any] = {}
+        self._plans: dict[str, RobotPlan] = {}
         self._versions: dict[str, int] = dict.fromkeys(names, 0)
         self._found: dict[str, Detection] = {}
         self.unmatched: list[Detection] = []
@@ -139,7 +137,7 @@ class SearchServer:
         self._dist_cache: dict[str, tuple[tuple[float, float], np.ndarray]] = {}
 
     # -- plans ------------------------------------------------------------------------------------
-    def initial_plans(self) -> dict[str, Any]:
+    def initial_plans(self) -> dict[str, RobotPlan]:
         """Team plans from the multi-robot coverage planner, computed once at the start."""
         if not self._plans:
             team_plan = _plan_coverage(self.grid, self.team, self.config.setting, None, self.config.plan_seed)
@@ -148,7 +146,8 @@ class SearchServer:
                 self._versions[name] += 1
         return dict(self._plans)
 
-    def plan_for(self, robot: str) -> Any:
+    def plan_for(self, robot: str) -> RobotPlan:
+        """``robot``'s current plan (the initial plans are computed on first use)."""
         self._check_robot(robot)
         if not self._plans:
             self.initial_plans()
@@ -161,10 +160,13 @@ class SearchServer:
 
     def observed_mask(self) -> np.ndarray:
         """Cells already covered by the footprint the setting plans for (lidar, or camera for visual CPP)."""
-        layer = self.search_map.camera_seen if self.config.setting == "visual_cpp" else self.search_map.lidar_seen
-        return np.asarray(layer, dtype=bool)
+        return planned_layer(self.search_map, self.config.setting)
 
-    def request_replan(self, robots: list[str] | None = None) -> dict[str, Any]:
+    def waypoint_observed(self, pose: Pose2D, radius: float, fraction: float) -> bool:
+        """Whether ``fraction`` of the free cells within ``radius`` of ``pose`` are in ``observed_mask()``."""
+        return area_seen(self.observed_mask(), self.grid, pose, radius, fraction)
+
+    def request_replan(self, robots: list[str] | None = None) -> None:
         """Replan ``robots`` (default: every healthy robot) from their current poses over what is unobserved."""
         if robots is None:
             robots = [n for n, r in self.robots.items() if not r.failed]
@@ -172,43 +174,45 @@ class SearchServer:
             self._check_robot(n)
         robots = [n for n in robots if not self.robots[n].failed]
         if not robots:
-            return {}
+            return
         if not self._plans:
             self.initial_plans()
         team_plan = _replan_coverage(self.grid, [self.robots[n].spec for n in robots],
                                      {n: self.robots[n].pose for n in robots}, self.config.setting,
                                      self.observed_mask(), self.config.plan_seed + len(self.replans) + 1)
-        out = {}
         for n in robots:
             self._plans[n] = team_plan.plans[n]
             self._versions[n] += 1
-            out[n] = team_plan.plans[n]
         self.replans.append((self.clock.now(), list(robots)))
-        return out
 
     # -- observations ------------------------------------------------------------------------------
-    def observe(self, robot: str, estimate: PoseEstimate | None, fovs: list[FoV], regions: list | None = None,
-                detections: list[Detection] | None = None) -> None:
+    def observe(self, robot: str, estimate: PoseEstimate | None, fovs: Sequence[FoV],
+                regions: Sequence[RegionSighting] = (), detections: Sequence[Detection] = ()) -> None:
         """One localization step of ``robot``: search map, region registry, detections; counts as heartbeat."""
         rec = self._check_robot(robot)
         now = self.clock.now()
         rec.last_heard = now
         if estimate is not None:
-            rec.pose = estimate.pose if isinstance(estimate, PoseEstimate) else estimate
+            rec.pose = estimate.pose
         camera = False
-        for fov in fovs or ():
+        for fov in fovs:
             self.search_map.update(fov)
             camera |= fov.kind == "camera"
         if regions and self.config.live:
             self.registry.merge(robot, regions, now)
         if camera or regions:
             self.registry.prune_seen(self.camera_seen)
-        for det in detections or ():
+        for det in detections:
             self._record_detection(det)
 
-    def camera_seen(self, xy: np.ndarray) -> np.ndarray:
+    def camera_seen(self, xy: NDArray[np.float64]) -> NDArray[np.bool_]:
         """Whether each (N, 2) point lies in a cell some camera has seen."""
         return np.asarray(self.search_map.camera_seen_at(np.asarray(xy, dtype=float).reshape(-1, 2)), dtype=bool)
+
+    def teammate_poses(self, robot: str) -> dict[str, Pose2D]:
+        """The last pose each other robot reported (its start pose until it reports one)."""
+        self._check_robot(robot)
+        return {n: r.pose for n, r in self.robots.items() if n != robot}
 
     def _record_detection(self, det: Detection) -> None:
         target = self.match_detection(det)
@@ -243,6 +247,7 @@ class SearchServer:
         return len(self._found) >= self.targets_total
 
     def entropy(self) -> float:
+        """Entropy of the team search map (eq. 1)."""
         return float(self.search_map.entropy())
 
     def regions(self) -> list[TeamRegion]:
@@ -273,6 +278,7 @@ class SearchServer:
         return None
 
     def release_region(self, robot: str, region_id: str, inspected: bool) -> None:
+        """``robot`` hands its claim on ``region_id`` back (inspected: done; otherwise open again)."""
         self._check_robot(robot)
         self.registry.release(region_id, robot, inspected)
 
@@ -300,7 +306,7 @@ class SearchServer:
                     break
         return out
 
-    def _viewpoint_for(self, region: TeamRegion, spec, pose: Pose2D) -> Pose2D | None:
+    def _viewpoint_for(self, region: TeamRegion, spec: RobotSpec, pose: Pose2D) -> Pose2D | None:
         """A reachable pose facing the region within camera range with line of sight (None sets
         ``region.no_viewpoint`` when no robot could view it from anywhere)."""
         return priority_waypoint(region, self.navgrid, spec.camera, self.segments, robot_xy=(pose.x, pose.y),
@@ -328,6 +334,7 @@ class SearchServer:
         return lost
 
     def healthy_robots(self) -> list[str]:
+        """Robots not marked failed."""
         return [n for n, r in self.robots.items() if not r.failed]
 
     def _check_robot(self, robot: str) -> RobotRecord:
@@ -337,77 +344,23 @@ class SearchServer:
             raise KeyError(f"unknown robot '{robot}'; team: {sorted(self.robots)}") from None
 
 
-# -- transport -------------------------------------------------------------------------------------
-class Transport(ABC):
-    """How a robot talks to the server; the in-process one calls it directly, ROS 2 sends messages."""
-
-    @abstractmethod
-    def observe(self, robot: str, estimate: PoseEstimate | None, fovs: list[FoV], regions: list,
-                detections: list[Detection]) -> None: ...
-
-    @abstractmethod
-    def plan(self, robot: str) -> tuple[int, Any]:
-        """(plan version, plan) for ``robot``."""
-
-    @abstractmethod
-    def offer_region(self, robot: str, pose: Pose2D) -> PriorityWaypoint | None: ...
-
-    @abstractmethod
-    def release_region(self, robot: str, region_id: str, inspected: bool) -> None: ...
-
-    @abstractmethod
-    def report_failure(self, robot: str, reason: FailureReason) -> None: ...
-
-    @abstractmethod
-    def request_replan(self, robots: list[str] | None = None) -> None: ...
-
-    @abstractmethod
-    def done(self) -> bool: ...
-
-
-class InProcessTransport(Transport):
-    """Direct calls into a SearchServer in the same process (simulation)."""
-
-    def __init__(self, server: SearchServer):
-        self.server = server
-
-    def observe(self, robot, estimate, fovs, regions, detections) -> None:
-        self.server.observe(robot, estimate, fovs, regions, detections)
-
-    def plan(self, robot):
-        return self.server.plan_version(robot), self.server.plan_for(robot)
-
-    def offer_region(self, robot, pose):
-        return self.server.offer_region(robot, pose)
-
-    def release_region(self, robot, region_id, inspected) -> None:
-        self.server.release_region(robot, region_id, inspected)
-
-    def report_failure(self, robot, reason) -> None:
-        self.server.report_failure(robot, reason)
-
-    def request_replan(self, robots=None) -> None:
-        self.server.request_replan(robots)
-
-    def done(self) -> bool:
-        return self.server.done()
-
-
 # -- collaborators ---------------------------------------------------------------------------------
-def _static_grid(world, resolution: float):
+def _static_grid(world: World, resolution: float) -> OccupancyGrid:
     if hasattr(world, "static_grid"):
         return world.static_grid(resolution)
     return rasterize(world.map, resolution)
 
 
-def _make_search_map(grid, params: dict, segments: np.ndarray) -> SearchMap:
+def _make_search_map(grid: OccupancyGrid, params: dict[str, Any], segments: np.ndarray) -> SearchMap:
     return SearchMap(grid, SearchMapParams.from_dict(params, "search_map"), los_segments=segments)
 
 
-def _plan_coverage(grid, team, setting, observed, seed):
+def _plan_coverage(grid: OccupancyGrid, team: list[RobotSpec], setting: str, observed: np.ndarray | None,
+                   seed: int) -> TeamPlan:
     return plan_coverage(grid, team, setting, observed=observed, seed=seed)
 
 
-def _replan_coverage(grid, team, poses, setting, observed, seed):
+def _replan_coverage(grid: OccupancyGrid, team: list[RobotSpec], poses: dict[str, Pose2D], setting: str,
+                     observed: np.ndarray, seed: int) -> TeamPlan:
     """Replan from the current (estimated, possibly drifted) poses over what is not yet observed."""
     return replan_coverage(grid, team, poses, setting, observed=observed, seed=seed)
