@@ -1,4 +1,4 @@
-# Two commands: `make run` (the default mission in simulation) and `make test` (the whole suite + ruff).
+# Two commands: `make run` (the default mission in simulation) and `make test` (the whole suite, mypy, ruff).
 PYTHON ?= python3
 VENV := .venv
 PY := $(VENV)/bin/python
@@ -23,6 +23,7 @@ run: $(STAMP)
 
 test: $(STAMP)
 	scripts/private_net.sh $(VENV)/bin/python -m pytest -q
+	$(VENV)/bin/mypy live_bt/team/
 	$(VENV)/bin/ruff check .
 
 bench: $(STAMP)

@@ -9,29 +9,40 @@ camera has already seen (the paper's last filtering step, sec. II-B).
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Iterable
-from dataclasses import dataclass
+from collections.abc import Callable, Iterable, Iterator
+from dataclasses import dataclass, field
+from typing import Final, Literal
 
 import numpy as np
 
 from ..dataclass_mapping import dataclass_from_mapping
-from ..perception.region_tracker import InspectionRegion
+from .port import RegionSighting
 
-OPEN = "open"
-CLAIMED = "claimed"
-INSPECTED = "inspected"
-EXPIRED = "expired"
-NO_VIEWPOINT = "no_viewpoint"
-STATES = (OPEN, CLAIMED, INSPECTED, EXPIRED, NO_VIEWPOINT)
+TeamRegionState = Literal["open", "claimed", "inspected", "expired", "no_viewpoint"]
+OPEN: Final = "open"
+CLAIMED: Final = "claimed"
+INSPECTED: Final = "inspected"
+EXPIRED: Final = "expired"
+NO_VIEWPOINT: Final = "no_viewpoint"
+STATES: tuple[TeamRegionState, ...] = (OPEN, CLAIMED, INSPECTED, EXPIRED, NO_VIEWPOINT)
 
 
 @dataclass
-class TeamRegion(InspectionRegion):
-    """A place worth a look, merged over robots: an InspectionRegion whose ``sources`` are (robot,
-    tracker region id) pairs, whose state may also be no_viewpoint, plus the claim's time and how many
-    claims were released without an inspection."""
+class TeamRegion:
+    """A place worth a look, merged over robots: the fields of a tracker's InspectionRegion, with the
+    states of the registry (the tracker's plus no_viewpoint) and ``sources`` as (robot, tracker region id)
+    pairs, plus the claim's time and how many claims were released without an inspection."""
 
-    state: str = OPEN
+    id: str
+    x: float
+    y: float
+    support: int
+    first_seen: float
+    last_seen: float
+    state: TeamRegionState = OPEN
+    claimed_by: str | None = None
+    no_viewpoint: bool = False
+    sources: set[tuple[str, str]] = field(default_factory=set)
     claimed_at: float | None = None
     attempts: int = 0
 
@@ -68,7 +79,7 @@ class RegionRegistry:
     def __len__(self) -> int:
         return len(self._regions)
 
-    def __iter__(self):
+    def __iter__(self) -> Iterator[TeamRegion]:
         return iter(self._regions.values())
 
     def get(self, region_id: str) -> TeamRegion:
@@ -88,15 +99,14 @@ class RegionRegistry:
         return [r for r in self._regions.values() if r.claimed_by == robot]
 
     # -- updates from robots ------------------------------------------------------------------
-    def merge(self, robot: str, regions: Iterable, now: float) -> None:
-        """Fold one robot's tracker regions (InspectionRegion-like: id, x, y, support, first_seen,
-        last_seen, state) into the team registry."""
+    def merge(self, robot: str, regions: Iterable[RegionSighting], now: float) -> None:
+        """Fold one robot's tracker regions into the team registry."""
         for reg in regions:
             key = (robot, str(reg.id))
-            state = str(getattr(reg, "state", OPEN) or OPEN)
-            support = int(getattr(reg, "support", 1) or 1)
-            first = float(getattr(reg, "first_seen", now))
-            last = float(getattr(reg, "last_seen", now))
+            state = str(reg.state or OPEN)
+            support = int(reg.support or 1)
+            first = float(reg.first_seen)
+            last = float(reg.last_seen)
             team_id = self._by_source.get(key)
             if team_id is None:
                 if state in (EXPIRED, INSPECTED):
@@ -190,7 +200,8 @@ class RegionRegistry:
         r.state, r.claimed_by = NO_VIEWPOINT, None
 
     def counts(self) -> dict[str, int]:
-        out = dict.fromkeys(STATES, 0)
+        """How many regions are in each state."""
+        out: dict[str, int] = dict.fromkeys(STATES, 0)
         for r in self._regions.values():
             out[r.state] += 1
         return out

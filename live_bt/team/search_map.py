@@ -15,7 +15,7 @@ Only the FoV's bounding box is touched.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, fields
+from dataclasses import dataclass, field, fields
 from typing import Any
 
 import numpy as np
@@ -46,14 +46,12 @@ class SearchMapParams:
     """
 
     prior: float = 0.5
-    lidar: SensorModel | None = None
-    camera: SensorModel | None = None
+    lidar: SensorModel = field(default_factory=SensorModel)
+    camera: SensorModel = field(default_factory=SensorModel)
     los_tolerance: float | None = None
     entropy_base: float = math.e
 
     def __post_init__(self) -> None:
-        self.lidar = self.lidar or SensorModel()
-        self.camera = self.camera or SensorModel()
         if not 0.0 < self.prior < 1.0:
             raise InputError(f"prior must be in (0, 1), got {self.prior}", key="prior")
         for name, m in (("lidar", self.lidar), ("camera", self.camera)):
