@@ -95,15 +95,15 @@ def hand_built_same_nodes(ctx):
     S, Sel = py_trees.composites.Sequence, py_trees.composites.Selector
     inspect = S("Inspection", memory=False, children=[
         _Cond("RegionAvailable", lambda: ctx.waypoints.has_priority),
-        MissionTimeout("Timeout", InspectRegion("InspectRegion", ctx), 90.0, ctx.clock)])
-    preempt = Preempt("InspectOrCover", [inspect, FollowCoverage("FollowCoverage", ctx, True, 2)])
-    recoveries = RoundRobin("Recoveries", [BackUp("BackUp", ctx, 0.3), Wait("Wait", ctx, 2.0),
-                                           RequestReplan("RequestReplan", ctx, False)])
+        MissionTimeout("Timeout", ctx, InspectRegion("InspectRegion", ctx), duration=90.0)])
+    preempt = Preempt("InspectOrCover", ctx, [inspect, FollowCoverage("FollowCoverage", ctx, skip_after_failures=2)])
+    recoveries = RoundRobin("Recoveries", ctx, [BackUp("BackUp", ctx, distance=0.3), Wait("Wait", ctx, duration=2.0),
+                                                RequestReplan("RequestReplan", ctx)])
     search = S("Search", memory=False, children=[
         _Cond("RobotHealthy", lambda: not ctx.failed and ctx.robot.healthy()),
-        Recovery("RecoverNavigation", 3, [preempt, recoveries], ctx, reset_on_progress=True)])
+        Recovery("RecoverNavigation", ctx, [preempt, recoveries], number_of_retries=3, reset_on_progress=True)])
     return Sel("Mission", memory=False, children=[_Cond("AllTargetsFound", ctx.server.done), search,
-                                                   ReportFailure("ReportFailure", ctx, None)])
+                                                   ReportFailure("ReportFailure", ctx)])
 
 
 def setup():

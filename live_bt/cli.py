@@ -93,8 +93,8 @@ def cmd_run(args) -> int:
 
 
 def cmd_tree(args) -> int:
-    from .bt.render import dot_tree, unicode_tree
     from .mission.loader import load_mission
+    from .mission.render import dot_tree, unicode_tree
 
     mission = load_mission(args.mission, overrides=_overrides(args.robot), load_world=False)
     print(f"{mission.name}: one copy per robot ({', '.join(r.name for r in mission.team)})")

@@ -4,14 +4,20 @@ from __future__ import annotations
 
 import textwrap
 
+import py_trees
 import pytest
 from executive_fakes import FakePlan, FakeRobot, FakeServer
 from py_trees.common import Status
 
 from live_bt.bt.context import RobotContext
+from live_bt.bt.nav_action import NavigationAction
+from live_bt.bt.node_spec import register
+from live_bt.bt.registry import node_types
 from live_bt.clock import SimClock
 from live_bt.executive.waypoint_manager import PriorityWaypoint, WaypointManager
+from live_bt.fields import Param
 from live_bt.geometry import Pose2D
+from live_bt.mission.loader import shipped_missions
 from live_bt.mission.tree_spec import build_tree, load_tree_file
 from live_bt.robot import FailureReason, NavStatus
 
@@ -229,8 +235,6 @@ def test_replan_restarts_follow_coverage_on_new_plan(tmp_path):
 
 
 def test_shipped_tree_reports_failure_of_a_dead_robot(tmp_path):
-    from live_bt.mission.loader import shipped_missions
-
     tree_file = shipped_missions()["live"].parent / "trees" / "search.yaml"
     root, robot, server, ctx, clock = make(tmp_path, tree_file.read_text(), auto=True)
     root.tick_once()
@@ -245,8 +249,6 @@ def test_shipped_tree_reports_failure_of_a_dead_robot(tmp_path):
 
 
 def test_shipped_tree_stops_when_all_targets_found(tmp_path):
-    from live_bt.mission.loader import shipped_missions
-
     tree_file = shipped_missions()["live"].parent / "trees" / "search.yaml"
     root, robot, server, ctx, clock = make(tmp_path, tree_file.read_text(), auto=True)
     root.tick_once()
@@ -357,3 +359,108 @@ def test_follow_coverage_never_skips_for_a_robot_that_is_out(tmp_path):
     robot.current.fail(FailureReason.BUMPED)
     root.tick_once()
     assert root.status == Status.FAILURE and ctx.last_failure is FailureReason.BUMPED
+
+
+class GoTo(NavigationAction):
+    """A node written only as goal() over the navigation base (not registered)."""
+
+    halted = 0
+
+    def goal(self):
+        return Pose2D(4, 0, 0)
+
+    def on_halted(self):
+        self.halted += 1
+
+
+class Interrupt(py_trees.behaviour.Behaviour):
+    """FAILURE until raised, then RUNNING: a higher-priority branch taking over."""
+
+    raised = False
+
+    def update(self):
+        return Status.RUNNING if self.raised else Status.FAILURE
+
+
+def test_a_new_navigation_node_gets_cancel_on_halt_for_free(tmp_path):
+    _, robot, _, ctx, clock = make(tmp_path, "root: AlwaysSuccess")
+    go = GoTo("GoTo", ctx)
+    interrupt = Interrupt("Interrupt")
+    root = py_trees.composites.Selector("Root", memory=False, children=[interrupt, go])
+    root.tick_once()
+    first = robot.current
+    assert go.status == Status.RUNNING and first.goal == Pose2D(4, 0, 0)
+    root.tick_once()
+    assert len(robot.handles) == 1 and first.status is NavStatus.RUNNING    # polled, not re-sent
+    interrupt.raised = True                                                  # the higher priority takes over
+    root.tick_once()
+    assert first.status is NavStatus.CANCELLED and go.handle is None and go.halted == 1
+    go.stop(Status.INVALID)                                                  # no goal out: nothing to cancel
+    assert go.halted == 1
+    robot.current.succeed()
+    assert go.update() == Status.RUNNING and robot.current is not first     # a fresh goal after the halt
+    robot.current.succeed()
+    assert go.update() == Status.SUCCESS and go.handle is None
+
+
+def test_navigation_base_maps_outcomes_to_hooks(tmp_path):
+    _, robot, _, ctx, _ = make(tmp_path, "root: AlwaysSuccess")
+    go = GoTo("GoTo", ctx)
+    go.initialise()
+    assert go.update() == Status.RUNNING
+    robot.current.fail(FailureReason.STUCK)
+    assert go.update() == Status.FAILURE and go.handle is None
+    assert go.update() == Status.RUNNING
+    robot.stop()                                                             # cancelled from outside the node
+    assert go.update() == Status.FAILURE and go.halted == 0
+
+
+def test_follow_coverage_asks_the_waypoint_manager_which_waypoints_to_pass_over(tmp_path):
+    tree = "root: {FollowCoverage: {skip_after_failures: 1}}"
+    root, robot, server, ctx, clock = make(tmp_path, tree)
+    root.tick_once()
+    robot.current.fail(FailureReason.UNREACHABLE)
+    root.tick_once()
+    robot.current.fail(FailureReason.STUCK)
+    root.tick_once()
+    assert robot.current.goal == Pose2D(3, 0, 0)
+    assert [(s.index, s.why.value) for s in ctx.waypoints.skips] == [(0, "unreachable"), (1, "failing")]
+    assert [text for _, text in ctx.events] == ["skipped unreachable waypoint 0",
+                                                "skipped waypoint 1 after 1 failures (stuck)"]
+
+
+def test_register_checks_the_constructor_against_the_declared_params():
+    class WrongKeywords(py_trees.behaviour.Behaviour):
+        """Declares one param, takes another."""
+
+        PARAMS = {"speed": Param("float", 1.0)}
+
+        def __init__(self, name, ctx, velocity=1.0):
+            super().__init__(name)
+
+    class WrongDefault(py_trees.behaviour.Behaviour):
+        """Defaults disagree."""
+
+        PARAMS = {"speed": Param("float", 1.0)}
+
+        def __init__(self, name, ctx, speed=2.0):
+            super().__init__(name)
+
+    class NoChildren(py_trees.composites.Composite):
+        """A composite that forgot its children."""
+
+        def __init__(self, name, ctx):
+            super().__init__(name)
+
+    for cls, match in ((WrongKeywords, "differ from PARAMS"), (WrongDefault, "default of speed"),
+                       (NoChildren, "must start with")):
+        category = "composite" if cls is NoChildren else "action"
+        with pytest.raises(TypeError, match=match):
+            register(f"Test{cls.__name__}", category)(cls)
+        assert f"Test{cls.__name__}" not in node_types()
+
+
+def test_every_registered_node_documents_itself_from_its_class():
+    for spec in node_types().values():
+        assert spec.doc and "\n" not in spec.doc, spec.type
+        assert spec.params == getattr(spec.cls, "PARAMS", {}), spec.type

@@ -6,8 +6,16 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from live_bt.executive.waypoint_manager import PriorityWaypoint, WaypointManager, WaypointState
+from live_bt.executive.waypoint_manager import (
+    PriorityWaypoint,
+    Skip,
+    SkipPolicy,
+    SkipReason,
+    WaypointManager,
+    WaypointState,
+)
 from live_bt.geometry import Pose2D
+from live_bt.robot import FailureReason
 
 PATH = [Pose2D(float(i), 0.0) for i in range(5)]
 
@@ -69,12 +77,42 @@ def test_skip_observed_waypoints_but_never_the_last():
     wpm = WaypointManager(10.0, skip_observed=True, observed=lambda p: p.x in seen)
     wpm.set_path(PATH)
     assert wpm.current_goal() == PATH[0]
-    assert wpm.reached() == PATH[3] and wpm.skipped == 2
+    assert wpm.reached() == PATH[3]
+    assert wpm.skips == [Skip(1, SkipReason.OBSERVED), Skip(2, SkipReason.OBSERVED)]
     assert wpm.reached() == PATH[4]                         # the last one is kept even though it is observed
     assert wpm.reached() is None and wpm.done
     off = WaypointManager(10.0, skip_observed=False, observed=lambda p: True)
     off.set_path(PATH)
     assert off.reached() == PATH[1]
+
+
+def test_unreachable_waypoint_passed_over_at_once_when_the_policy_allows():
+    wpm = WaypointManager(10.0)
+    wpm.set_path(PATH, 1)
+    assert wpm.navigation_failed(FailureReason.UNREACHABLE, SkipPolicy(unreachable=False)) is None
+    assert wpm.current_global() == PATH[0]                  # the failure stands: still heading there
+    skip = wpm.navigation_failed(FailureReason.UNREACHABLE, SkipPolicy())
+    assert skip == Skip(0, SkipReason.UNREACHABLE) and wpm.current_global() == PATH[1]
+    assert wpm.history == [("global", 0)]                   # advanced as reached() does
+    assert wpm.skip_count(SkipReason.UNREACHABLE) == 1 and wpm.skip_count(SkipReason.FAILING) == 0
+
+
+def test_failing_waypoint_passed_over_after_n_failures_counted_per_plan():
+    wpm = WaypointManager(10.0)
+    policy = SkipPolicy(after_failures=2)
+    wpm.set_path(PATH[:3], 1)
+    assert wpm.navigation_failed(FailureReason.STUCK, policy) is None
+    assert wpm.navigation_failed(FailureReason.STUCK, policy) == Skip(0, SkipReason.FAILING, 2)
+    assert wpm.current_global() == PATH[1]
+    assert wpm.navigation_failed(FailureReason.STUCK, policy) is None     # a new waypoint counts afresh
+    wpm.set_path(PATH[:3], 2)                                              # replanned: counts start again
+    assert wpm.navigation_failed(FailureReason.STUCK, policy) is None
+    assert wpm.navigation_failed(FailureReason.STUCK, SkipPolicy(after_failures=0)) is None   # 0: never
+    assert wpm.skip_count() == 1
+    last = WaypointManager(10.0)
+    last.set_path(PATH[:1], 1)
+    assert last.navigation_failed(FailureReason.UNREACHABLE, SkipPolicy()).index == 0
+    assert last.current_global() is None and last.done       # passing over the last waypoint ends the path
 
 
 def test_replan_during_a_priority_visit_keeps_the_visit():

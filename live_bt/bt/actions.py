@@ -2,18 +2,23 @@
 
 from __future__ import annotations
 
+from typing import Any
+
 import py_trees
 from py_trees.common import Status
 
+from ..fields import Param
 from ..geometry import Pose2D
-from ..mission.fields import Param
-from ..robot import FailureReason, NavStatus
-from .coverage_nodes import _Navigating
-from .registry import register
+from ..robot import FailureReason
+from .nav_action import NavigationAction
+from .node_spec import register
 
 
-class StopRobot(py_trees.behaviour.Behaviour):
-    def __init__(self, name: str, ctx):
+@register("Stop", "action")
+class Stop(py_trees.behaviour.Behaviour):
+    """Stop the robot now (cancels its current goal). Always SUCCESS."""
+
+    def __init__(self, name: str, ctx: Any):
         super().__init__(name)
         self.ctx = ctx
 
@@ -22,15 +27,13 @@ class StopRobot(py_trees.behaviour.Behaviour):
         return Status.SUCCESS
 
 
-@register("Stop", "action", "Stop the robot now (cancels its current goal). Always SUCCESS.")
-def _stop(name, params, children, ctx):
-    return StopRobot(name, ctx)
-
-
+@register("Wait", "action")
 class Wait(py_trees.behaviour.Behaviour):
-    """RUNNING for ``duration`` seconds of mission time, then SUCCESS."""
+    """Wait `duration` seconds of mission time (RUNNING), then SUCCESS."""
 
-    def __init__(self, name: str, ctx, duration: float):
+    PARAMS = {"duration": Param("float", doc="seconds", minimum=0.0)}
+
+    def __init__(self, name: str, ctx: Any, duration: float):
         super().__init__(name)
         self.ctx = ctx
         self.duration = duration
@@ -40,48 +43,36 @@ class Wait(py_trees.behaviour.Behaviour):
         self.until = self.ctx.clock.now() + self.duration
 
     def update(self) -> Status:
-        self.ctx.current_node = self.name
         return Status.SUCCESS if self.ctx.clock.now() >= self.until else Status.RUNNING
 
 
-@register("Wait", "action", "Wait `duration` seconds of mission time (RUNNING), then SUCCESS.",
-          {"duration": Param("float", doc="seconds", minimum=0.0)})
-def _wait(name, params, children, ctx):
-    return Wait(name, ctx, params["duration"])
+@register("BackUp", "action")
+class BackUp(NavigationAction):
+    """Back up `distance` metres from the current pose (keeping the heading): SUCCESS when there, FAILURE if the
+    move fails.
 
+    FAILURE at once while the robot has no pose estimate.
+    """
 
-class BackUp(_Navigating):
-    """Drive ``distance`` metres straight back from the current pose, keeping the heading."""
+    PARAMS = {"distance": Param("float", 0.3, "metres", minimum=0.0)}
 
-    def __init__(self, name: str, ctx, distance: float):
+    def __init__(self, name: str, ctx: Any, distance: float = 0.3):
         super().__init__(name, ctx)
         self.distance = distance
 
-    def initialise(self) -> None:
-        self.handle = None
-
-    def update(self) -> Status:
-        self.ctx.current_node = self.name
-        if self.handle is None:
-            est = self.ctx.robot.pose()
-            if est is None:
-                return Status.FAILURE
-            self._drive(est.pose.compose(Pose2D(-self.distance, 0.0, 0.0)))
-        status = self.handle.status
-        if status is NavStatus.RUNNING:
-            return Status.RUNNING
-        self.handle = None
-        return Status.SUCCESS if status is NavStatus.SUCCEEDED else Status.FAILURE
+    def goal(self) -> Pose2D | None:
+        est = self.ctx.robot.pose()
+        return None if est is None else est.pose.compose(Pose2D(-self.distance, 0.0, 0.0))
 
 
-@register("BackUp", "action", "Back up `distance` metres from the current pose (keeping the heading): SUCCESS when "
-          "there, FAILURE if the move fails.", {"distance": Param("float", 0.3, "metres", minimum=0.0)})
-def _backup(name, params, children, ctx):
-    return BackUp(name, ctx, params["distance"])
-
-
+@register("RequestReplan", "action")
 class RequestReplan(py_trees.behaviour.Behaviour):
-    def __init__(self, name: str, ctx, team: bool):
+    """Ask the search server for a new global plan from the current pose over what is not yet observed (this
+    robot, or the whole team). FollowCoverage picks it up. SUCCESS."""
+
+    PARAMS = {"team": Param("bool", False, "replan every robot, not only this one")}
+
+    def __init__(self, name: str, ctx: Any, team: bool = False):
         super().__init__(name)
         self.ctx = ctx
         self.team = team
@@ -93,17 +84,17 @@ class RequestReplan(py_trees.behaviour.Behaviour):
         return Status.SUCCESS
 
 
-@register("RequestReplan", "action", "Ask the search server for a new global plan from the current pose over what "
-          "is not yet observed (this robot, or the whole team). FollowCoverage picks it up. SUCCESS.",
-          {"team": Param("bool", False, "replan every robot, not only this one")})
-def _replan(name, params, children, ctx):
-    return RequestReplan(name, ctx, params["team"])
-
-
+@register("ReportFailure", "action")
 class ReportFailure(py_trees.behaviour.Behaviour):
-    """Tell the server this robot is out (with the reason), stop it, and mark it failed. SUCCESS."""
+    """Report this robot's failure to the search server (reason: `reason` when given, else the robot's own, else
+    the last navigation failure, else unreachable), stop it and take it out of the mission. SUCCESS.
 
-    def __init__(self, name: str, ctx, reason: str | None):
+    Reported once: later ticks only return SUCCESS.
+    """
+
+    PARAMS = {"reason": Param("choice", None, "force this reason", choices=tuple(r.value for r in FailureReason))}
+
+    def __init__(self, name: str, ctx: Any, reason: str | None = None):
         super().__init__(name)
         self.ctx = ctx
         self.reason = FailureReason(reason) if reason else None
@@ -121,23 +112,23 @@ class ReportFailure(py_trees.behaviour.Behaviour):
         return Status.SUCCESS
 
 
-@register("ReportFailure", "action", "Report this robot's failure to the search server (reason: the robot's own, "
-          "else the last navigation failure, else `reason`), stop it and take it out of the mission. SUCCESS.",
-          {"reason": Param("choice", None, "force this reason", choices=tuple(r.value for r in FailureReason))})
-def _report(name, params, children, ctx):
-    return ReportFailure(name, ctx, params["reason"])
+class _Constant:
+    """py_trees' constant leaves take only a name: the robot context is not theirs to use."""
+
+    def __init__(self, name: str, ctx: Any):
+        super().__init__(name)
 
 
-@register("AlwaysSuccess", "action", "SUCCESS at once (for composing and testing trees).")
-def _success(name, params, children, ctx):
-    return py_trees.behaviours.Success(name)
+@register("AlwaysSuccess", "action")
+class AlwaysSuccess(_Constant, py_trees.behaviours.Success):
+    """SUCCESS at once (for composing and testing trees)."""
 
 
-@register("AlwaysFailure", "action", "FAILURE at once (for composing and testing trees).")
-def _failure(name, params, children, ctx):
-    return py_trees.behaviours.Failure(name)
+@register("AlwaysFailure", "action")
+class AlwaysFailure(_Constant, py_trees.behaviours.Failure):
+    """FAILURE at once (for composing and testing trees)."""
 
 
-@register("AlwaysRunning", "action", "RUNNING forever (for composing and testing trees).")
-def _running(name, params, children, ctx):
-    return py_trees.behaviours.Running(name)
+@register("AlwaysRunning", "action")
+class AlwaysRunning(_Constant, py_trees.behaviours.Running):
+    """RUNNING forever (for composing and testing trees)."""

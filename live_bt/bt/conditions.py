@@ -2,34 +2,48 @@
 
 from __future__ import annotations
 
+from typing import Any
+
 import py_trees
 from py_trees.common import Status
 
-from .registry import register
+from .node_spec import register
 
 
-class _Condition(py_trees.behaviour.Behaviour):
-    def __init__(self, name: str, ctx, check):
+class Condition(py_trees.behaviour.Behaviour):
+    """SUCCESS when ``check()`` holds for the robot context, else FAILURE."""
+
+    def __init__(self, name: str, ctx: Any):
         super().__init__(name)
         self.ctx = ctx
-        self.check = check
+
+    def check(self) -> bool:
+        raise NotImplementedError
 
     def update(self) -> Status:
-        return Status.SUCCESS if self.check(self.ctx) else Status.FAILURE
+        return Status.SUCCESS if self.check() else Status.FAILURE
 
 
-@register("AllTargetsFound", "condition", "SUCCESS once the search server has every target of the run.")
-def _all_found(name, params, children, ctx):
-    return _Condition(name, ctx, lambda c: c.server.done())
+@register("AllTargetsFound", "condition")
+class AllTargetsFound(Condition):
+    """SUCCESS once the search server has every target of the run."""
+
+    def check(self) -> bool:
+        return self.ctx.server.done()
 
 
-@register("RobotHealthy", "condition", "SUCCESS while the robot has not failed for good (fell, e-stopped, lost) "
-          "and has not reported a failure.")
-def _healthy(name, params, children, ctx):
-    return _Condition(name, ctx, lambda c: not c.failed and c.robot.healthy())
+@register("RobotHealthy", "condition")
+class RobotHealthy(Condition):
+    """SUCCESS while the robot has not failed for good (fell, e-stopped, lost) and has not reported a failure."""
+
+    def check(self) -> bool:
+        return not self.ctx.failed and self.ctx.robot.healthy()
 
 
-@register("RegionAvailable", "condition", "SUCCESS while the waypoint manager holds a priority waypoint (an "
-          "inspection region the server assigned to this robot, at most one per min_priority_interval).")
-def _region(name, params, children, ctx):
-    return _Condition(name, ctx, lambda c: c.waypoints.has_priority)
+@register("RegionAvailable", "condition")
+class RegionAvailable(Condition):
+    """SUCCESS while the waypoint manager holds a priority waypoint (an inspection region the server assigned to
+    this robot, at most one per min_priority_interval)."""
+
+    def check(self) -> bool:
+        return self.ctx.waypoints.has_priority

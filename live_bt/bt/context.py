@@ -1,7 +1,7 @@
 """What a robot's behavior-tree nodes talk to: its plugin, its waypoint manager, the server, the clock.
 
 Nodes stay thin: they read and call these objects and keep only their own navigation handle. The
-context also records what the status view shows (current node, state) and the last failure reason.
+context also records what the status view shows (state) and the last failure reason.
 """
 
 from __future__ import annotations
@@ -35,7 +35,6 @@ class RobotContext:
     waypoints: WaypointManager
     server: ServerHandle
     state: str = "starting"                 # what the status view prints: covering, inspecting, recovering, ...
-    current_node: str = ""
     last_failure: FailureReason | None = None
     failed: bool = False                    # set once ReportFailure has run: the robot is out of the mission
     recoveries: int = 0

@@ -9,17 +9,30 @@ recoveries cycle through back up / wait / replan.
 
 from __future__ import annotations
 
+from typing import Any
+
 import py_trees
 from py_trees.common import Status
 
-from ..mission.fields import Param
-from .registry import register
+from ..fields import Param
+from .node_spec import register
 
 
+@register("Recovery", "composite", children=2)
 class Recovery(py_trees.composites.Composite):
-    """Nav2's RecoveryNode on py_trees: [main, recovery], at most ``number_of_retries`` recoveries."""
+    """Nav2 RecoveryNode: children [main, recovery]. When main fails, run the recovery child and, if it succeeds,
+    retry main; fail after `number_of_retries` recoveries or when the recovery fails. With `reset_on_progress` the
+    count starts afresh whenever the robot reaches a goal, so a long coverage path gets Nav2's per-goal allowance
+    at each waypoint.
 
-    def __init__(self, name: str, number_of_retries: int, children, ctx=None, reset_on_progress: bool = False):
+    ``ctx`` may be None (no recovery count, no progress reset) when built by hand.
+    """
+
+    PARAMS = {"number_of_retries": Param("int", 1, "recoveries allowed before failing", minimum=0),
+              "reset_on_progress": Param("bool", False, "reset the count when the robot reaches a waypoint")}
+
+    def __init__(self, name: str, ctx: Any, children: list[py_trees.behaviour.Behaviour], number_of_retries: int = 1,
+                 reset_on_progress: bool = False):
         super().__init__(name, children)
         if len(self.children) != 2:
             raise ValueError("Recovery takes exactly two children: [main, recovery]")
@@ -70,25 +83,15 @@ class Recovery(py_trees.composites.Composite):
         yield self
 
 
-@register("Recovery", "composite", "Nav2 RecoveryNode: children [main, recovery]. When main fails, run the "
-          "recovery child and, if it succeeds, retry main; fail after `number_of_retries` recoveries or when the "
-          "recovery fails. With `reset_on_progress` the count starts afresh whenever the robot reaches a goal, "
-          "so a long coverage path gets Nav2's per-goal allowance at each waypoint.",
-          {"number_of_retries": Param("int", 1, "recoveries allowed before failing", minimum=0),
-           "reset_on_progress": Param("bool", False, "reset the count when the robot reaches a waypoint")},
-          children=2)
-def _recovery(name, params, children, ctx):
-    return Recovery(name, params["number_of_retries"], children, ctx, params["reset_on_progress"])
-
-
+@register("RoundRobin", "composite")
 class RoundRobin(py_trees.composites.Composite):
-    """Nav2's RoundRobinNode: tick the current child; after it completes, the next tick starts at the next one.
+    """Nav2 RoundRobinNode: each run ticks the next child in turn (wrapping), succeeding with the first that
+    succeeds; fails when all fail in a row.
 
-    Succeeds with the first child that succeeds; fails only when every child failed in a row. The
-    position is kept across runs (that is what makes repeated recoveries rotate) and reset by a halt.
+    The position is kept across runs (that is what makes repeated recoveries rotate) and reset by a halt.
     """
 
-    def __init__(self, name: str, children):
+    def __init__(self, name: str, ctx: Any, children: list[py_trees.behaviour.Behaviour]):
         super().__init__(name, children)
         self.index = 0
         self.failed_in_row = 0
@@ -121,9 +124,3 @@ class RoundRobin(py_trees.composites.Composite):
     def terminate(self, new_status: Status) -> None:
         if new_status == Status.INVALID and self.status == Status.RUNNING:
             self.index = 0                     # halted while running (Nav2 halt resets the position)
-
-
-@register("RoundRobin", "composite", "Nav2 RoundRobinNode: each run ticks the next child in turn (wrapping), "
-          "succeeding with the first that succeeds; fails when all fail in a row.", children="many")
-def _round_robin(name, params, children, ctx):
-    return RoundRobin(name, children)

@@ -3,7 +3,8 @@
 It hands out the next global waypoint once the current one is reached, receives priority waypoints
 (views of inspection regions) at every localization step but inserts at most one every
 ``min_priority_interval`` seconds (the paper's tunable maximum rate), and after the visit resumes the
-global path where it left off. Optionally it skips global waypoints whose area is already observed.
+global path where it left off. It also keeps which global waypoints are passed over and why: already
+observed (``skip_observed``), or failed navigation as a follower's ``SkipPolicy`` allows.
 """
 
 from __future__ import annotations
@@ -14,6 +15,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from ..geometry import Pose2D
+from ..robot import FailureReason
 
 
 class WaypointState(enum.Enum):
@@ -21,6 +23,29 @@ class WaypointState(enum.Enum):
     FOLLOWING = "following"  # heading for global waypoint ``index``
     PRIORITY = "priority"    # visiting a priority waypoint; the global index is kept for the resume
     DONE = "done"            # every global waypoint reached (or skipped)
+
+
+class SkipReason(enum.Enum):
+    OBSERVED = "observed"          # its area is already observed (skip_observed)
+    UNREACHABLE = "unreachable"    # the navigator reported it unreachable
+    FAILING = "failing"            # its navigation failed SkipPolicy.after_failures times
+
+
+@dataclass(frozen=True)
+class SkipPolicy:
+    """When a global waypoint whose navigation failed is passed over instead of the failure standing."""
+
+    unreachable: bool = True       # pass over a waypoint the navigator reports unreachable
+    after_failures: int = 0        # pass over one whose navigation failed this many times (0: never)
+
+
+@dataclass(frozen=True)
+class Skip:
+    """One global waypoint passed over: its index in the plan, why, and (FAILING) after how many failures."""
+
+    index: int
+    why: SkipReason
+    failures: int = 0
 
 
 @dataclass(frozen=True)
@@ -35,7 +60,8 @@ class WaypointManager:
     """FSM: IDLE -> FOLLOWING <-> PRIORITY -> ... -> DONE.
 
     ``observed(pose) -> bool`` (optional) says whether a global waypoint's area is already observed;
-    with ``skip_observed`` such waypoints are passed over when advancing.
+    with ``skip_observed`` such waypoints are passed over when advancing. ``skips`` lists every
+    waypoint passed over, in order.
     """
 
     def __init__(self, min_priority_interval: float = 30.0, skip_observed: bool = False,
@@ -52,7 +78,8 @@ class WaypointManager:
         self.priority: PriorityWaypoint | None = None
         self.last_priority_time: float | None = None
         self.priority_count = 0
-        self.skipped = 0
+        self.skips: list[Skip] = []
+        self._failures: dict[tuple[int | None, int], int] = {}   # (plan version, waypoint index) -> failures
         self.history: list[tuple[str, Any]] = []   # ("global", i) / ("priority", region_id): visit order
 
     # --- global path -------------------------------------------------------------------------
@@ -87,13 +114,32 @@ class WaypointManager:
             return None
         return self.waypoints[self.index]
 
+    def navigation_failed(self, reason: FailureReason | None, policy: SkipPolicy) -> Skip | None:
+        """Navigation to the current global waypoint failed: pass it over (advancing as ``reached`` does) when
+        ``policy`` allows, and say so; None when the failure stands. The caller checks the robot is healthy."""
+        if reason is FailureReason.UNREACHABLE and policy.unreachable:
+            skip = Skip(self.index, SkipReason.UNREACHABLE)
+        else:
+            key = (self.plan_version, self.index)
+            failures = self._failures[key] = self._failures.get(key, 0) + 1
+            if not (policy.after_failures and failures >= policy.after_failures):
+                return None
+            skip = Skip(self.index, SkipReason.FAILING, failures)
+        self.skips.append(skip)
+        self.reached()
+        return skip
+
+    def skip_count(self, why: SkipReason | None = None) -> int:
+        """How many global waypoints were passed over (for ``why``, or for any reason)."""
+        return sum(1 for s in self.skips if why is None or s.why is why)
+
     def _skip_observed(self) -> None:
         if not (self.skip_observed and self.observed):
             return
         # never skip the last waypoint: the path still has to end somewhere sensible
         while self.index < len(self.waypoints) - 1 and self.observed(self.waypoints[self.index]):
+            self.skips.append(Skip(self.index, SkipReason.OBSERVED))
             self.index += 1
-            self.skipped += 1
 
     @property
     def remaining(self) -> int:

@@ -8,7 +8,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from .fields import Param
+from ..bt.registry import node_types
+from ..fields import Param
 from .schema import CAMERA, LIDAR, LIVE, MODEL, PLANNER, ROBOT, RUN, SERVER, TOP
 
 BEGIN = "<!-- BEGIN GENERATED REFERENCE (live-bt docs) -->"
@@ -44,8 +45,6 @@ def _table(spec: dict[str, Param]) -> list[str]:
 
 def reference_markdown() -> str:
     """The generated reference: mission sections, then every node type by category."""
-    from ..bt.registry import node_types
-
     out = ["## Reference (generated)", "",
            "Generated from the code by `live-bt docs`; do not edit by hand.", "",
            "### Mission file", ""]

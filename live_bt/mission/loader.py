@@ -15,9 +15,11 @@ from pathlib import Path
 from typing import Any
 
 from ..errors import InputError, LiveBtError, SourceLocation
+from ..fields import Param
 from ..located import YList, YMap, load_located, location_of
+from ..paths import display_path
 from ..robot import RobotModel
-from .fields import check_mapping
+from .checks import check_mapping
 from .problems import Problems, ValidationFailed, suggest
 from .schema import CAMERA, LIDAR, LIVE, MODEL, PLANNER, ROBOT, RUN, SERVER, TOP
 from .tree_spec import TreeDecl, parse_tree
@@ -57,15 +59,6 @@ class Mission:
 
 
 OWN_KEYS = ("name", "description")
-
-
-def display_path(path: Path) -> str:
-    """How a file is named in messages: relative to the working directory when that is shorter."""
-    try:
-        rel = os.path.relpath(path)
-    except ValueError:
-        return str(path)
-    return rel if not rel.startswith("..") else str(path)
 
 
 def shipped_missions() -> dict[str, Path]:
@@ -195,8 +188,6 @@ def _check_team(team: Any, loc: SourceLocation, problems: Problems, overrides: d
 
 def _check_model(data: Any, loc: SourceLocation, problems: Problems, prefix: str) -> RobotModel | None:
     spec = dict(MODEL)
-    from .fields import Param
-
     spec["lidar"] = Param("mapping", {})
     spec["camera"] = Param("mapping", {})
     before = len(problems.errors)
@@ -339,17 +330,13 @@ def _load_tree(data: YMap, problems: Problems) -> TreeDecl:
         except InputError as exc:
             problems.extend([exc])
             return TreeDecl(None)
-        tree = parse_tree(tdata, getattr(tdata, "loc", tloc), tpath.parent, problems, _display_of)
+        tree = parse_tree(tdata, getattr(tdata, "loc", tloc), tpath.parent, problems)
         tree.files.insert(0, display_path(tpath))
         return tree
     if isinstance(value, dict):
-        return parse_tree(value, tloc, Path(tloc.file).parent, problems, _display_of)
+        return parse_tree(value, tloc, Path(tloc.file).parent, problems)
     problems.add("'tree' must be a tree file path or a mapping with 'root'", tloc, "tree")
     return TreeDecl(None)
-
-
-def _display_of(path: Path) -> str:
-    return display_path(path)
 
 
 __all__ = ["Mission", "RobotEntry", "load_mission", "resolve_mission", "shipped_missions", "YList"]

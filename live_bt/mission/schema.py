@@ -6,12 +6,14 @@ registry, into the JSON Schema that ``live-bt schema`` writes for yaml-language-
 
 from __future__ import annotations
 
+import json
 import math
 from dataclasses import MISSING, fields
 from typing import Any
 
+from ..bt.registry import node_types
+from ..fields import Param
 from ..robot import CameraModel, LidarModel, RobotModel
-from .fields import Param, mapping_schema, param_schema
 
 SETTINGS = ("lidar_cpp", "visual_cpp")
 
@@ -105,13 +107,53 @@ LIDAR: dict[str, Param] = _dataclass_params(LidarModel)
 CAMERA: dict[str, Param] = _dataclass_params(CameraModel)
 
 
+def param_schema(param: Param) -> dict[str, Any]:
+    """JSON Schema (draft 2020-12) of one parameter."""
+    t = param.type
+    if t == "float":
+        s: dict[str, Any] = {"type": "number"}
+    elif t == "int":
+        s = {"type": "integer"}
+    elif t == "bool":
+        s = {"type": "boolean"}
+    elif t == "str":
+        s = {"type": "string"}
+    elif t == "choice":
+        s = {"type": "string", "enum": list(param.choices)}
+    elif t == "pose":
+        s = {"type": "array", "items": {"type": "number"}, "minItems": 2, "maxItems": 3}
+    elif t == "str_list":
+        s = {"type": "array", "items": {"type": "string"}}
+    elif t == "mapping":
+        s = {"type": "object"}
+    else:
+        s = {}
+    if param.minimum is not None:
+        s["minimum"] = param.minimum
+    if param.doc:
+        s["description"] = param.doc
+    if not param.required and param.default is not None and not isinstance(param.default, dict | list):
+        s["default"] = param.default
+    return s
+
+
+def mapping_schema(spec: dict[str, Param], doc: str = "") -> dict[str, Any]:
+    """JSON Schema of a mapping holding ``spec``'s keys and no others."""
+    s: dict[str, Any] = {"type": "object", "additionalProperties": False,
+                         "properties": {k: param_schema(p) for k, p in spec.items()}}
+    req = [k for k, p in spec.items() if p.required]
+    if req:
+        s["required"] = req
+    if doc:
+        s["description"] = doc
+    return s
+
+
 def node_schema() -> dict[str, Any]:
     """JSON Schema definitions of a tree node, one alternative per registered node type."""
-    from ..bt.registry import node_types
-
     alternatives: list[dict[str, Any]] = []
     leaf_names = []
-    for spec in node_types().values():
+    for spec in sorted(node_types().values(), key=lambda s: s.type):    # by name: independent of import order
         props = {k: param_schema(p) for k, p in spec.params.items()}
         props["name"] = {"type": "string", "description": "display name of this node"}
         required = [k for k, p in spec.params.items() if p.required]
@@ -170,6 +212,4 @@ def tree_file_json_schema() -> dict[str, Any]:
 
 def schema_text(tree_file: bool = False) -> str:
     """The schema as written by ``live-bt schema`` (and committed as missions/*.schema.json)."""
-    import json
-
     return json.dumps(tree_file_json_schema() if tree_file else mission_json_schema(), indent=2) + "\n"

@@ -19,10 +19,13 @@ from typing import Any
 
 import py_trees
 
-from ..bt.registry import SUBTREE, node_types
+from ..bt.registry import node_types
+from ..bt.subtree import SUBTREE
 from ..errors import InputError, SourceLocation
+from ..fields import Param
 from ..located import YMap, load_located, location_of
-from .fields import Param, check_mapping
+from ..paths import display_path
+from .checks import check_mapping
 from .problems import Problems, suggest
 
 RESERVED = ("name", "children", "child")
@@ -124,9 +127,9 @@ def _check_references(decl: NodeDecl, subtrees: dict[str, NodeDecl], problems: P
         _check_references(child, subtrees, problems, stack)
 
 
-def _load_tree_file(path: Path, display: str, problems: Problems, seen: set[Path]) -> Any:
+def _load_tree_file(path: Path, problems: Problems) -> Any:
     try:
-        return load_located(path, display)
+        return load_located(path, display_path(path))
     except InputError as exc:
         problems.extend([exc])
     except Exception as exc:  # ValidationFailed from the YAML layer
@@ -135,7 +138,7 @@ def _load_tree_file(path: Path, display: str, problems: Problems, seen: set[Path
 
 
 def parse_tree(data: Any, loc: SourceLocation, base_dir: Path, problems: Problems,
-               display_of=str, _seen: set[Path] | None = None, need_root: bool = True) -> TreeDecl:
+               _seen: set[Path] | None = None, need_root: bool = True) -> TreeDecl:
     """Parse a tree mapping (``root``, ``subtrees``, ``include``), following includes relative to ``base_dir``."""
     seen = set() if _seen is None else _seen
     tree = TreeDecl(None)
@@ -164,10 +167,10 @@ def parse_tree(data: Any, loc: SourceLocation, base_dir: Path, problems: Problem
             problems.add(f"tree file included twice or in a cycle: {inc}", item_loc, inc)
             continue
         seen.add(path)
-        sub = _load_tree_file(path, display_of(path), problems, seen)
+        sub = _load_tree_file(path, problems)
         if sub is None:
             continue
-        inner = parse_tree(sub, getattr(sub, "loc", item_loc), path.parent, problems, display_of, seen, need_root=False)
+        inner = parse_tree(sub, getattr(sub, "loc", item_loc), path.parent, problems, seen, need_root=False)
         if inner.root is not None:
             problems.add("an included tree file only contributes 'subtrees'; its 'root' is not used",
                          inner.root.loc, "root")
@@ -208,7 +211,7 @@ def build_node(decl: NodeDecl, subtrees: dict[str, NodeDecl], ctx) -> py_trees.b
         return build_node(subtrees[decl.params["tree"]], subtrees, ctx)
     spec = node_types()[decl.type]
     children = [build_node(child, subtrees, ctx) for child in decl.children]
-    return spec.builder(decl.name, decl.params, children, ctx)
+    return spec.build(decl.name, decl.params, children, ctx)
 
 
 def build_tree(tree: TreeDecl, ctx) -> py_trees.behaviour.Behaviour:
@@ -219,12 +222,9 @@ def build_tree(tree: TreeDecl, ctx) -> py_trees.behaviour.Behaviour:
 
 def load_tree_file(path: str | Path) -> TreeDecl:
     """Load and validate a tree file on its own (``root`` + ``subtrees`` + ``include``)."""
-    from .loader import display_path
-
     path = Path(path).resolve()
     problems = Problems()
     data = load_located(path, display_path(path))
-    tree = parse_tree(data, getattr(data, "loc", SourceLocation(display_path(path))), path.parent, problems,
-                      display_path)
+    tree = parse_tree(data, getattr(data, "loc", SourceLocation(display_path(path))), path.parent, problems)
     problems.raise_if_any()
     return tree

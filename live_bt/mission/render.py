@@ -2,8 +2,9 @@
 
 from __future__ import annotations
 
-from ..mission.tree_spec import NodeDecl, TreeDecl
-from .registry import SUBTREE, node_types
+from ..bt.registry import node_types
+from ..bt.subtree import SUBTREE
+from .tree_spec import NodeDecl, TreeDecl
 
 SYMBOLS = {"Sequence": "→", "Selector": "?", "Parallel": "⇉", "Recovery": "↻", "RoundRobin": "⟳",
            "Preempt": "⚡"}

@@ -1,48 +1,14 @@
-"""Typed parameter specs, checked against YAML values with their locations; also their JSON Schema.
-
-One ``Param`` describes a key of a mission section or of a behavior-tree node: its type, default,
-allowed choices and a one-line doc. The same specs drive validation, the node reference in
-docs/missions.md and ``live-bt schema``, so the three cannot drift apart.
-"""
+"""YAML values checked against their ``Param`` specs, every problem reported with its file:line:column and key."""
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 from typing import Any
 
 from ..errors import SourceLocation
-from ..located import YList, YMap, location_of
+from ..fields import Param
+from ..located import YMap, location_of
 from .problems import Problems, suggest
-
-
-class _Required:
-    def __repr__(self) -> str:
-        return "REQUIRED"
-
-
-REQUIRED: Any = _Required()
-
-TYPES = ("float", "int", "bool", "str", "choice", "pose", "str_list", "mapping", "any")
-
-
-@dataclass(frozen=True)
-class Param:
-    """One parameter: ``type`` in TYPES, ``default`` (REQUIRED when it must be given), ``doc``."""
-
-    type: str
-    default: Any = REQUIRED
-    doc: str = ""
-    choices: tuple = ()
-    minimum: float | None = None
-
-    def __post_init__(self) -> None:
-        if self.type not in TYPES:
-            raise ValueError(f"unknown param type {self.type!r}")
-
-    @property
-    def required(self) -> bool:
-        return self.default is REQUIRED
 
 
 def _type_name(value: Any) -> str:
@@ -141,47 +107,3 @@ def check_mapping(data: Any, spec: dict[str, Param], where: str, loc: SourceLoca
         else:
             out[key] = param.default
     return out
-
-
-def param_schema(param: Param) -> dict[str, Any]:
-    """JSON Schema (draft 2020-12) of one parameter."""
-    t = param.type
-    if t == "float":
-        s: dict[str, Any] = {"type": "number"}
-    elif t == "int":
-        s = {"type": "integer"}
-    elif t == "bool":
-        s = {"type": "boolean"}
-    elif t == "str":
-        s = {"type": "string"}
-    elif t == "choice":
-        s = {"type": "string", "enum": list(param.choices)}
-    elif t == "pose":
-        s = {"type": "array", "items": {"type": "number"}, "minItems": 2, "maxItems": 3}
-    elif t == "str_list":
-        s = {"type": "array", "items": {"type": "string"}}
-    elif t == "mapping":
-        s = {"type": "object"}
-    else:
-        s = {}
-    if param.minimum is not None:
-        s["minimum"] = param.minimum
-    if param.doc:
-        s["description"] = param.doc
-    if not param.required and param.default is not None and not isinstance(param.default, dict | list):
-        s["default"] = param.default
-    return s
-
-
-def mapping_schema(spec: dict[str, Param], doc: str = "") -> dict[str, Any]:
-    s: dict[str, Any] = {"type": "object", "additionalProperties": False,
-                         "properties": {k: param_schema(p) for k, p in spec.items()}}
-    req = [k for k, p in spec.items() if p.required]
-    if req:
-        s["required"] = req
-    if doc:
-        s["description"] = doc
-    return s
-
-
-__all__ = ["Param", "REQUIRED", "check_value", "check_mapping", "param_schema", "mapping_schema", "YList"]
