@@ -1,4 +1,8 @@
-"""Visible fraction of every target location of a world (default: the shipped apartment).
+"""Visible fraction of every target location of a world (default: the shipped apartment), and the suite's rule.
+
+The difficulty rule of docs/worlds.md (live_bt.world.difficulty): per target, the seen area (m^2 of reachable
+floor from which a 4 m camera sees 0.25 m of its outline), the class it gives and the class the world file
+declares, for the given world, or, without one, for the apartment and every suite world (missions/worlds).
 
 The fraction of the robots' reachable free space from which a 4 m camera has line of sight to the
 target; the difficulty labels of the world file should order easy > medium > hard.
@@ -19,8 +23,10 @@ import time
 
 import numpy as np
 
+from live_bt.errors import InputError
 from live_bt.geometry import densify as _densify
 from live_bt.maps.visibility import VisibilityParams, lidar_sightings, location_visibility, visible_fraction
+from live_bt.world.difficulty import RULE, grade_world, suite_world_paths
 from live_bt.world.world_file import load_world, shipped_world
 
 CAMERAS = {"a1": (math.radians(69.0), 0.5, 0.3), "hsr": (math.radians(58.0), 0.3, 0.25)}  # hfov, speed, radius
@@ -66,6 +72,27 @@ def planner_check(world, params: VisibilityParams, setting: str = "lidar_cpp") -
               f"lidar along {lidar[name]}/{n}")
 
 
+def rule_report(world) -> None:
+    """The difficulty rule's seen area and class per target, beside the class the world file declares."""
+    print(f"rule on {world.name}: easy >= {RULE.easy_area:g} m2, hard < {RULE.hard_area:g} m2 of reachable floor "
+          f"seeing {RULE.seen_outline:g} m of outline within {RULE.camera_range:g} m")
+    for name, g in grade_world(world).items():
+        flag = "" if g.measured == g.declared else "  <- declared differs"
+        print(f"  {name:24s} seen from {g.seen_area:6.2f} m2: {g.measured or 'unseen':7s} "
+              f"(declared {g.declared}){flag}")
+
+
+def suite_report() -> None:
+    """rule_report for every suite world; a world whose real map is absent is named and skipped."""
+    for path in suite_world_paths():
+        try:
+            world = load_world(path)
+        except InputError as e:
+            print(f"suite world {path.parent.name}: skipped ({e})")
+            continue
+        rule_report(world)
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("world", nargs="?", default=None, help="world file (default: the shipped apartment)")
@@ -93,6 +120,9 @@ def main() -> None:
         if d in by_difficulty:
             v = by_difficulty[d]
             print(f"{d}: min {100 * min(v):.2f} %  max {100 * max(v):.2f} %")
+    rule_report(world)
+    if args.world is None:
+        suite_report()
     if args.plans:
         for setting in ("lidar_cpp", "visual_cpp"):
             planner_check(world, params, setting)
