@@ -26,12 +26,12 @@ def main() -> int:
         return subprocess.call([str(ROOT / "scripts" / "private_net.sh"), sys.executable, __file__])
 
     from live_bt.clock import SimClock
+    from live_bt.executive.assembly import build_server, choose_run, local_search_map
     from live_bt.fov import camera_triangle, lidar_rectangle
     from live_bt.geometry import Pose2D
     from live_bt.robot import PoseEstimate
     from live_bt.ros2.convert import fov_markers
     from live_bt.ros2.ros_node import RosNode
-    from live_bt.ros2.team_setup import build_server, choose_run, local_search_map
     from live_bt.ros2.transport import RemoteServer, ServerNode
 
     choice = choose_run("live_short", initial_condition=1, targets=0)

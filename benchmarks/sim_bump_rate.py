@@ -14,7 +14,7 @@ import argparse
 
 import numpy as np
 from live_bt_sim.models import default_model
-from live_bt_sim.plugin import create
+from live_bt_sim.plugin import SimRobotPlugin, get_world
 
 from live_bt.clock import SimClock
 from live_bt.geometry import Pose2D
@@ -26,8 +26,9 @@ def trial(world, seed: int, length: float) -> tuple[bool, float, float]:
     """(bumped, distance driven, largest localization error) of one run."""
     clock = SimClock()
     ctx = PluginContext(clock=clock, world=world, seed=seed)
-    r = create("hsr", default_model("hsr"), {"initial_condition": seed % len(world.initial_conditions)}, ctx)
-    sim = ctx.shared["sim_world"]
+    ic = seed % len(world.initial_conditions)
+    r = SimRobotPlugin.create("hsr", default_model("hsr"), {"initial_condition": ic}, ctx)
+    sim = get_world(ctx)
     rng = np.random.default_rng(seed + 1000)
     cells = np.argwhere(r.navgrid.free)
     h = None

@@ -21,7 +21,7 @@ from pathlib import Path
 
 import numpy as np
 import yaml
-from live_bt_sim.plugin import create
+from live_bt_sim.plugin import SimRobotPlugin, get_world
 
 from live_bt.clock import SimClock
 from live_bt.geometry import Pose2D
@@ -42,8 +42,8 @@ def run(seed: int, sim_seconds: float) -> tuple[float, float, float, dict]:
     world = load_world(shipped_world("apartment"))
     clock = SimClock()
     ctx = PluginContext(clock=clock, world=world, seed=seed)
-    robots = {name: create(name, model, dict(KEEP_MOVING), ctx) for name, model in team_models().items()}
-    sim = ctx.shared["sim_world"]
+    robots = {name: SimRobotPlugin.create(name, model, dict(KEEP_MOVING), ctx) for name, model in team_models().items()}
+    sim = get_world(ctx)
     rng = np.random.default_rng(seed)
     free = {n: np.argwhere(r.navgrid.free) for n, r in robots.items()}
 

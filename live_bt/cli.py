@@ -10,21 +10,10 @@ import argparse
 import sys
 from pathlib import Path
 
+from .cli_args import add_mission_arg, add_robot_arg, plugin_overrides
 from .errors import LiveBtError
 
 ROS_COMMANDS = ("server", "robot", "sim-ros")
-
-
-def _overrides(pairs: list[str] | None) -> dict[str, str]:
-    out: dict[str, str] = {}
-    for pair in pairs or []:
-        name, sep, plugin = pair.partition("=")
-        if not sep or not name or not plugin:
-            raise LiveBtError(f"--robot expects NAME=PLUGIN (e.g. --robot hsr=sim), got '{pair}'")
-        if name in out:
-            raise LiveBtError(f"--robot {name}=... given twice")
-        out[name] = plugin
-    return out
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -32,9 +21,8 @@ def _parser() -> argparse.ArgumentParser:
     sub = p.add_subparsers(dest="command", required=True, metavar="COMMAND")
 
     def mission_arg(sp):
-        sp.add_argument("mission", help="mission file, or the name of a shipped mission (live, lidar_cpp, ...)")
-        sp.add_argument("--robot", action="append", metavar="NAME=PLUGIN",
-                        help="run robot NAME on another plugin (repeatable)")
+        add_mission_arg(sp)
+        add_robot_arg(sp)
 
     r = sub.add_parser("run", help="run a mission to its end and write the run directory")
     mission_arg(r)
@@ -70,7 +58,7 @@ def cmd_run(args) -> int:
     from .executive.mission_run import run_mission
     from .executive.status_view import StatusView
 
-    overrides = _overrides(args.robot)
+    overrides = plugin_overrides(args.robot)
     from .mission.loader import load_mission
 
     mission = load_mission(args.mission, overrides=overrides)
@@ -96,7 +84,7 @@ def cmd_tree(args) -> int:
     from .bt.render import dot_tree, unicode_tree
     from .mission.loader import load_mission
 
-    mission = load_mission(args.mission, overrides=_overrides(args.robot), load_world=False)
+    mission = load_mission(args.mission, overrides=plugin_overrides(args.robot), load_world=False)
     print(f"{mission.name}: one copy per robot ({', '.join(r.name for r in mission.team)})")
     print(unicode_tree(mission.tree))
     dot = Path(args.dot) if args.dot else Path(f"{mission.name}_tree.dot")
@@ -108,8 +96,8 @@ def cmd_tree(args) -> int:
 def cmd_validate(args) -> int:
     from .mission.loader import load_mission
 
-    m = load_mission(args.mission, overrides=_overrides(args.robot))
-    from .executive.mission_run import check_plugin_params
+    m = load_mission(args.mission, overrides=plugin_overrides(args.robot))
+    from .executive.assembly import check_plugin_params
 
     check_plugin_params(m)
     team = ", ".join(f"{r.name} ({r.plugin})" for r in m.team)

@@ -11,13 +11,20 @@ from collections.abc import Mapping
 from dataclasses import MISSING, fields
 from typing import Any, TypeVar
 
+from .errors import ParameterError, UnknownParameterError
+
 T = TypeVar("T")
 
 
 def check_fields(cls: type, data: Mapping[str, Any], what: str, error: type[Exception] = KeyError) -> None:
-    """Raise ``error`` naming the keys of ``data`` that are not fields of the dataclass ``cls`` (and the valid ones)."""
+    """Raise ``error`` naming the keys of ``data`` that are not fields of the dataclass ``cls`` (and the valid ones).
+
+    For the ParameterError family the error is the structured UnknownParameterError (names kept as data).
+    """
     names = {f.name for f in fields(cls)}
     unknown = sorted(set(data) - names)
+    if unknown and issubclass(error, ParameterError):
+        raise UnknownParameterError(unknown, names, what)
     if unknown:
         raise error(f"unknown {what} parameter(s) {unknown}; valid: {sorted(names)}")
 

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
+from difflib import get_close_matches
 
 
 @dataclass(frozen=True)
@@ -43,5 +44,41 @@ class MapFormatError(InputError):
     """A map file that cannot be read (missing, truncated, non-numeric, wrong columns, bad image)."""
 
 
-class PluginNotFoundError(LiveBtError):
+class ParameterError(InputError):
+    """A robot plugin refused its ``params`` (a bad value or type); ``key`` names the section when known."""
+
+
+class UnknownParameterError(ParameterError):
+    """Parameter names nobody knows, with the valid ones: "did you mean" is computed from these names."""
+
+    def __init__(self, unknown, valid, what: str = "", location: SourceLocation | str | None = None,
+                 key: str | None = None, prefix: str = ""):
+        self.unknown, self.valid, self.what, self.prefix = sorted(unknown), sorted(valid), what, prefix
+        hint = self.hint()
+        super().__init__(f"{prefix}unknown {what + ' ' if what else ''}parameter(s) {self.unknown}; "
+                         f"valid: {self.valid}." + (f" {hint}" if hint else ""), location, key)
+
+    def suggestions(self) -> dict[str, str]:
+        """Each unknown name that resembles a valid one, with that one."""
+        return {u: close[0] for u in self.unknown if (close := get_close_matches(u, self.valid, n=1))}
+
+    def hint(self) -> str:
+        pairs = ", ".join(f"'{u}' -> '{v}'" for u, v in self.suggestions().items())
+        return f"Did you mean {pairs}?" if pairs else ""
+
+    def located(self, location: SourceLocation | str | None, key: str | None,
+                prefix: str = "") -> UnknownParameterError:
+        """The same error reported at ``location`` and ``key`` (where the mission file gives the params)."""
+        return UnknownParameterError(self.unknown, self.valid, self.what, location, key, prefix)
+
+
+class PluginError(LiveBtError):
+    """A robot plugin that cannot be used."""
+
+
+class PluginNotFoundError(PluginError):
     """A robot plugin name that no installed distribution registers."""
+
+
+class PluginContractError(PluginError):
+    """An entry point that does not name a RobotPlugin subclass."""

@@ -1,38 +1,41 @@
-"""Robot plugin discovery through the ``live_bt.robots`` entry-point group (name -> factory).
+"""Robot plugin discovery through the ``live_bt.robots`` entry-point group (name -> RobotPlugin class).
 
-A factory is called as ``factory(name, model, params, context)`` and returns a RobotPlugin, where
-``model`` is the RobotModel from the mission YAML, ``params`` the plugin's own mapping and
-``context`` a PluginContext. A third party adds a robot by installing a distribution that declares
+Like python-can's interfaces: an entry point names a RobotPlugin subclass, whose classmethods
+``check_params(model, params)`` and ``create(name, model, params, context)`` build it from the mission
+(see robot.py for the optional hooks). A third party adds a robot by installing a distribution that declares
 
     [project.entry-points."live_bt.robots"]
-    myrobot = "my_pkg.plugin:create"
+    myrobot = "my_pkg.plugin:MyRobot"
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable
-from importlib.metadata import entry_points
-from typing import Any
+from difflib import get_close_matches
+from importlib.metadata import EntryPoint, entry_points
 
-from .errors import PluginNotFoundError
+from .errors import PluginContractError, PluginNotFoundError
+from .robot import RobotPlugin
 
 GROUP = "live_bt.robots"
 
 
-def installed_plugins() -> dict[str, Any]:
+def installed_plugins() -> dict[str, EntryPoint]:
     """Entry points of every installed robot plugin, by name."""
     return {ep.name: ep for ep in entry_points(group=GROUP)}
 
 
-def load_plugin(name: str) -> Callable[..., Any]:
-    """The factory registered under ``name``; unknown names list the installed ones."""
+def load_plugin(name: str) -> type[RobotPlugin]:
+    """The RobotPlugin class registered under ``name``; unknown names list the installed ones."""
     eps = installed_plugins()
     if name not in eps:
-        from difflib import get_close_matches
-
         close = get_close_matches(name, list(eps), n=1)
         hint = f" Did you mean '{close[0]}'?" if close else ""
         raise PluginNotFoundError(
             f"no robot plugin named '{name}' in entry-point group '{GROUP}'. "
             f"Installed: {', '.join(sorted(eps)) or 'none'}.{hint}")
-    return eps[name].load()
+    cls = eps[name].load()
+    if not (isinstance(cls, type) and issubclass(cls, RobotPlugin)):
+        raise PluginContractError(
+            f"robot plugin '{name}' ({eps[name].value}) is {cls!r}, not a subclass of live_bt.robot.RobotPlugin: "
+            f"the entry point must name the plugin class")
+    return cls

@@ -1,7 +1,8 @@
-"""The robot plugin interface: one motion and sensing contract for the simulator, the A1 and the HSR.
+"""The robot plugin interface: one motion and sensing contract for simulated and real robots alike.
 
-Like python-can's ``Bus``: the executive only talks to this interface; plugins register a factory
-under the ``live_bt.robots`` entry-point group and are built from the mission YAML (see plugins.py).
+Like python-can's ``Bus``: the executive only talks to this interface; a plugin registers its RobotPlugin
+subclass under the ``live_bt.robots`` entry-point group, and the run is built from the mission YAML through
+the class's ``check_params`` / ``create`` (see plugins.py, executive/assembly.py).
 Everything is non-blocking: ``navigate`` returns a handle that the behavior tree polls every tick;
 ``GoalHandle`` is the ready-made one (its owner only says when and how a goal ends).
 """
@@ -11,9 +12,9 @@ from __future__ import annotations
 import enum
 import math
 from abc import ABC, abstractmethod
-from collections.abc import Callable
+from collections.abc import Callable, Hashable, Sequence
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, ClassVar, Protocol, TypeVar
 
 from .clock import Clock
 from .dataclass_mapping import check_fields
@@ -190,12 +191,53 @@ class PoseEstimate:
     frame_id: str = "map"
 
 
+class RunTruth(Protocol):
+    """A simulator's record of what really happened in a run, read by the result record only."""
+
+    frames: Sequence[Any]          # camera frames in which a target was visible, detected or not
+
+    def distance(self, robot: str) -> float:
+        """True distance travelled by ``robot`` (KeyError for a robot the simulator did not run)."""
+
+
 class RobotPlugin(ABC):
-    """A robot as the executive sees it. Implementations must not block in any method."""
+    """A robot as the executive sees it. Implementations must not block in any method.
+
+    The class is what the entry point names: ``check_params`` and ``create`` build it from the mission, and
+    the class attributes and hooks below declare what else it offers (all optional, with defaults).
+    """
 
     name: str
     model: RobotModel
     clock: Clock
+
+    #: steps on the mission's simulated clock (a simulator): missions with ``run.clock: wall`` are refused
+    sim_clock: ClassVar[bool] = False
+    #: lives in a simulator of this process: opens no device (validation builds it in a throwaway run), and in
+    #: the distributed setup ``live-bt sim-ros`` runs it while the robot process reaches it by ``ros_access``
+    simulated: ClassVar[bool] = False
+
+    @classmethod
+    def check_params(cls, model: RobotModel, params: dict[str, Any]) -> None:
+        """Validate ``params`` for ``model`` without opening devices or networks; by default ``create`` checks."""
+
+    @classmethod
+    def create(cls, name: str, model: RobotModel, params: dict[str, Any], context: PluginContext) -> RobotPlugin:
+        """Build robot ``name`` of the run in ``context``; by default ``cls(name, model, params, context)``."""
+        return cls(name, model, params, context)
+
+    @classmethod
+    def ros_access(cls, name: str) -> tuple[str, dict[str, Any]] | None:
+        """For a ``simulated`` robot served by ``live-bt sim-ros``: the plugin and params that reach it over ROS 2."""
+        return None
+
+    def ground_truth(self) -> Pose2D | None:
+        """The true pose (a simulator's), for the result record only; None when unknown."""
+        return None
+
+    def run_truth(self) -> RunTruth | None:
+        """The simulator's record of the whole run (true distances, camera frames); None when not simulated."""
+        return None
 
     @abstractmethod
     def pose(self) -> PoseEstimate | None:
@@ -229,17 +271,39 @@ class RobotPlugin(ABC):
         """Release hardware or network resources."""
 
 
+T = TypeVar("T")
+
+
 @dataclass
 class PluginContext:
-    """What a plugin factory is given besides its own parameters.
+    """The run a plugin joins, besides its own parameters.
 
-    ``world`` is the loaded World (map, clutter, targets; only the simulator may use the ground
-    truth), ``clock`` the mission clock, ``seed`` the run's seed, and ``shared`` a dict that plugins
-    of one kind use to share state (the simulator keeps its single world there).
+    ``world`` is the loaded World (map, clutter, targets; only a simulator may use the ground truth),
+    ``clock`` the mission clock, ``seed`` the run's seed, ``start`` this robot's start pose in the run
+    (the mission's ``start`` param, else the initial condition's), ``targets`` the run's target set.
+    ``for_robot`` gives the next robot's context; every context of a run shares its ``run_slot`` objects.
     """
 
     clock: Clock
     world: Any = None
     seed: int = 0
-    shared: dict[str, Any] = field(default_factory=dict)
-    options: dict[str, Any] = field(default_factory=dict)
+    start: Pose2D | None = None
+    targets: tuple[str, ...] | None = None
+    _slots: dict[Hashable, Any] = field(default_factory=dict, repr=False)
+
+    def for_robot(self, start: Pose2D | None) -> PluginContext:
+        """The same run for a robot starting at ``start``."""
+        return PluginContext(self.clock, self.world, self.seed, start, self.targets, self._slots)
+
+    def run_slot(self, key: Hashable, build: Callable[[], T]) -> T:
+        """The run-wide object a plugin keeps under its own ``key`` (e.g. the simulator's world), built on first use.
+
+        Keys belong to the plugin that uses them (its class, or a tuple starting with it): live_bt never reads them.
+        """
+        if key not in self._slots:
+            self._slots[key] = build()
+        return self._slots[key]
+
+    def slot(self, key: Hashable) -> Any:
+        """The object kept under ``key``, or None before it was built."""
+        return self._slots.get(key)

@@ -20,6 +20,7 @@ from live_bt_a1.carrot_planner import HARDWARE_CEILINGS
 from live_bt_a1.emulator import A1BaseEmulator
 
 from live_bt.clock import SimClock
+from live_bt.errors import ParameterError
 from live_bt.geometry import Pose2D
 from live_bt.maps.occupancy import OccupancyGrid
 from live_bt.plugins import load_plugin
@@ -41,7 +42,7 @@ class Rig:
         self.channel = channel()
         params = {"start": list(start), "can": {"interface": "virtual", "channel": self.channel},
                   "emulator": True, **(params or {})}
-        self.robot = load_plugin("a1")("a1", A1_MODEL, params, PluginContext(clock=self.clock, world=world))
+        self.robot = load_plugin("a1").create("a1", A1_MODEL, params, PluginContext(clock=self.clock, world=world))
         self.emu = self.robot.emulator
         self.start = Pose2D(*start)
         self.trace: list[tuple[float, float]] = []
@@ -328,14 +329,14 @@ def test_stop_and_estop_send_zero_at_once(rig):
     ({"stale_timeout": 0}, "stale_timeout"),
 ])
 def test_bad_plugin_config_is_refused_naming_the_key(params, key):
-    with pytest.raises(ValueError, match=key):
-        load_plugin("a1")("a1", A1_MODEL, params, PluginContext(clock=SimClock()))
+    with pytest.raises((ValueError, ParameterError), match=key):
+        load_plugin("a1").create("a1", A1_MODEL, params, PluginContext(clock=SimClock()))
 
 
 def test_model_speed_above_ceiling_is_refused():
     fast = RobotModel(kind="a1", max_linear_speed=5.0)
     with pytest.raises(ValueError, match="max_vx"):
-        load_plugin("a1")("a1", fast, {"can": {"channel": channel()}}, PluginContext(clock=SimClock()))
+        load_plugin("a1").create("a1", fast, {"can": {"channel": channel()}}, PluginContext(clock=SimClock()))
 
 
 def test_wall_clock_runs_control_loop_and_emulator_in_threads():
@@ -345,7 +346,7 @@ def test_wall_clock_runs_control_loop_and_emulator_in_threads():
 
     clock = WallClock()
     ch = channel()
-    robot = load_plugin("a1")("a1", A1_MODEL, {"can": {"channel": ch}, "emulator": True, "start": [0, 0, 0]},
+    robot = load_plugin("a1").create("a1", A1_MODEL, {"can": {"channel": ch}, "emulator": True, "start": [0, 0, 0]},
                               PluginContext(clock=clock))
     try:
         assert robot.driver.threaded
@@ -365,10 +366,10 @@ class ICWorld(WallWorld):
     initial_conditions = [{"a1": Pose2D(1.0, 1.0, 0.0)}, {"a1": Pose2D(1.5, 5.0, -math.pi / 2)}]
 
 
-def test_start_pose_from_the_runs_initial_condition_and_private_default_channels():
+def test_start_pose_from_the_context_and_private_default_channels():
     clock = SimClock()
-    ctx = PluginContext(clock=clock, world=ICWorld(), options={"initial_condition": 1})
-    make = load_plugin("a1")
+    ctx = PluginContext(clock=clock, world=ICWorld()).for_robot(ICWorld.initial_conditions[1]["a1"])
+    make = load_plugin("a1").create
     a, b = make("a1", A1_MODEL, {}, ctx), make("a1", A1_MODEL, {}, ctx)
     try:
         assert a.emulator is not None, "on the virtual interface the emulated base starts by default"
@@ -390,7 +391,7 @@ def test_start_pose_from_the_runs_initial_condition_and_private_default_channels
 
 def test_no_base_on_the_bus_means_no_pose_no_motion_and_comms_lost():
     clock = SimClock()
-    robot = load_plugin("a1")("a1", A1_MODEL, {"emulator": False, "comms_lost_timeout": 1.0},
+    robot = load_plugin("a1").create("a1", A1_MODEL, {"emulator": False, "comms_lost_timeout": 1.0},
                               PluginContext(clock=clock))
     try:
         assert robot.emulator is None
@@ -426,7 +427,8 @@ def test_emulated_lidar_reads_the_world_at_the_base_pose():
                        lidar=LidarModel(fov=math.radians(270), beams=271, range_max=10.0, noise_std=0.0, dropout=0.0,
                                         rate=10.0))
     clock = SimClock()
-    robot = load_plugin("a1")("a1", model, {"start": [1.5, 1.0, 0.0]}, PluginContext(clock=clock, world=BoxWorld()))
+    robot = load_plugin("a1").create("a1", model, {"start": [1.5, 1.0, 0.0]},
+                                     PluginContext(clock=clock, world=BoxWorld()))
     try:
         assert robot.scan() is None
         clock.advance(DT)
@@ -450,9 +452,9 @@ def test_emulated_lidar_reads_the_world_at_the_base_pose():
     finally:
         robot.close()
     with pytest.raises(ValueError, match="lidar"):
-        load_plugin("a1")("a1", model, {"lidar": "emulated", "emulator": False}, PluginContext(clock=SimClock()))
+        load_plugin("a1").create("a1", model, {"lidar": "emulated", "emulator": False}, PluginContext(clock=SimClock()))
     with pytest.raises(ValueError, match="lidar"):
-        load_plugin("a1")("a1", model, {"lidar": "velodyne"}, PluginContext(clock=SimClock()))
+        load_plugin("a1").create("a1", model, {"lidar": "velodyne"}, PluginContext(clock=SimClock()))
 
 
 def test_emulator_command_line_serves_a_host_on_wall_time(capsys):
@@ -490,8 +492,7 @@ def test_emulator_command_line_serves_a_host_on_wall_time(capsys):
     ({"adapter": "ros2", "ros2": {"cmd_vel": ""}}, "cmd_vel"),
 ])
 def test_check_params_refuses_without_opening_anything(params, key):
-    from live_bt_a1.plugin import check_params
-
+    check_params = load_plugin("a1").check_params
     with pytest.raises(ValueError, match=key):
         check_params(A1_MODEL, params)
     assert check_params(A1_MODEL, {"can": {"interface": "socketcan", "channel": "can0"}}).adapter == "can"

@@ -14,6 +14,7 @@ import pytest
 from live_bt_a1.ros2_adapter import INSTALL_HINT, Ros2Config, yaw_from_quaternion
 
 from live_bt.clock import SimClock
+from live_bt.errors import UnknownParameterError
 from live_bt.geometry import Pose2D
 from live_bt.plugins import load_plugin
 from live_bt.robot import FailureReason, NavStatus, PluginContext, RobotModel
@@ -87,7 +88,7 @@ def ros_rig():
     base = FakeBase(ns)
     clock = SimClock()
     model = RobotModel(kind="a1", footprint_radius=0.3, max_linear_speed=0.6, max_angular_speed=1.0)
-    robot = load_plugin("a1")("a1", model, {"adapter": "ros2", "start": [2.0, 1.0, 0.0],
+    robot = load_plugin("a1").create("a1", model, {"adapter": "ros2", "start": [2.0, 1.0, 0.0],
                                             "ros2": {"namespace": ns, "fall_topic": "fallen",
                                                      "scan": "scan", "detections": "detected_objects",
                                                      "heartbeat_timeout": 1.0},
@@ -182,8 +183,9 @@ def test_scans_and_detections_from_the_robots_own_topics(ros_rig):
 def test_quaternion_yaw_and_config_errors():
     for yaw in (-3.0, -1.0, 0.0, 0.5, 3.1):
         assert yaw_from_quaternion(0.0, 0.0, math.sin(yaw / 2), math.cos(yaw / 2)) == pytest.approx(yaw)
-    with pytest.raises(ValueError, match="topic"):
+    with pytest.raises(UnknownParameterError, match="topic") as e:
         Ros2Config.from_dict({"topic": "x"})
+    assert e.value.key == "ros2" and e.value.unknown == ["topic"]
     with pytest.raises(ValueError, match="heartbeat_timeout"):
         Ros2Config(heartbeat_timeout=10.0)
 

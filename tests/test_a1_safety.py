@@ -9,6 +9,8 @@ from live_bt_a1.carrot_planner import HARDWARE_CEILINGS, CarrotParams
 from live_bt_a1.plugin import A1Params
 from live_bt_a1.safety import STALE_TIMEOUT_CEILING, SafetyLayer, SafetyLimits
 
+from live_bt.errors import UnknownParameterError
+
 DT = 0.05
 
 
@@ -107,9 +109,9 @@ def test_stale_timeout_cannot_be_disabled():
 
 
 def test_no_config_key_turns_safety_off():
-    with pytest.raises(ValueError, match="enabled"):
+    with pytest.raises(UnknownParameterError, match="enabled"):
         SafetyLimits.from_dict({"enabled": False})
-    with pytest.raises(ValueError, match="safety"):
+    with pytest.raises(UnknownParameterError, match="safety"):
         A1Params.from_dict({"safety": {"enabled": False}})
     with pytest.raises(ValueError, match="stale_timeout"):
         A1Params.from_dict({"stale_timeout": 100.0})

@@ -15,6 +15,7 @@ import pytest
 from ros_standins import CANCELED, StandInNavigator, need_private_dds, wait_for
 
 from live_bt.clock import SimClock
+from live_bt.errors import UnknownParameterError
 from live_bt.geometry import Pose2D
 from live_bt.plugins import load_plugin
 from live_bt.robot import FailureReason, NavStatus, PluginContext, RobotModel
@@ -26,7 +27,7 @@ def rig():
     name = f"hsr_{uuid.uuid4().hex[:6]}"
     nav = StandInNavigator(f"/{name}", start=Pose2D(1.0, 1.0, 0.0), speed=1.0)
     clock = SimClock()
-    robot = load_plugin("hsr")(name, RobotModel(kind="hsr"), {"comms_lost_timeout": 2.0},
+    robot = load_plugin("hsr").create(name, RobotModel(kind="hsr"), {"comms_lost_timeout": 2.0},
                                PluginContext(clock=clock))
 
     def run(seconds: float, until=None, dt: float = 0.05):
@@ -144,8 +145,10 @@ def test_malformed_messages_are_counted_and_ignored(rig):
 def test_params_are_checked():
     from live_bt_hsr.config import HsrParams
 
-    with pytest.raises(ValueError, match="pose_topc"):
+    with pytest.raises(UnknownParameterError, match="pose_topc") as e:
         HsrParams.from_dict({"pose_topc": "x"})
+    assert e.value.suggestions() == {"pose_topc": "pose_topic"}
+    assert load_plugin("hsr").check_params(RobotModel(), {"nav": "topic"}).nav == "topic"   # opens no node
     with pytest.raises(ValueError, match="pose_type"):
         HsrParams.from_dict({"pose_type": "Odometry"})
     with pytest.raises(ValueError, match="comms_lost_timeout"):
@@ -157,7 +160,7 @@ def test_params_are_checked():
 def test_without_rclpy_the_plugin_says_what_to_install(monkeypatch):
     monkeypatch.setitem(sys.modules, "rclpy", None)       # import rclpy now raises ImportError
     with pytest.raises(ImportError, match=r"pip install 'live-bt\[ros\]'"):
-        load_plugin("hsr")("hsr", RobotModel(), {}, PluginContext(clock=SimClock()))
+        load_plugin("hsr").create("hsr", RobotModel(), {}, PluginContext(clock=SimClock()))
 
 
 def test_nothing_imports_rclpy_at_import_time():
@@ -171,7 +174,7 @@ def test_nothing_imports_rclpy_at_import_time():
 def test_no_navigator_means_comms_lost_after_the_ack_timeout():
     need_private_dds()
     clock = SimClock()
-    robot = load_plugin("hsr")(f"lonely_{uuid.uuid4().hex[:6]}", RobotModel(), {"goal_ack_timeout": 1.0,
+    robot = load_plugin("hsr").create(f"lonely_{uuid.uuid4().hex[:6]}", RobotModel(), {"goal_ack_timeout": 1.0,
                                                                                  "comms_lost_timeout": 30.0},
                                PluginContext(clock=clock))
     try:
@@ -196,9 +199,10 @@ def test_pose_from_a_posestamped_topic():
     name = f"ps_{uuid.uuid4().hex[:6]}"
     pub_node = RosNode("localizer", namespace=f"/{name}")
     pub = pub_node.node.create_publisher(PoseStamped, "localization/pose", 10)
-    robot = load_plugin("hsr")(name, RobotModel(), {"pose_topic": "localization/pose", "pose_type": "PoseStamped",
-                                                    "scan_topic": None, "detections_topic": None},
-                               PluginContext(clock=SimClock()))
+    robot = load_plugin("hsr").create(name, RobotModel(), {"pose_topic": "localization/pose",
+                                                           "pose_type": "PoseStamped", "scan_topic": None,
+                                                           "detections_topic": None},
+                                      PluginContext(clock=SimClock()))
     try:
         def sent():
             pub.publish(pose_stamped(Pose2D(2.0, 3.0, -1.0), 0.0))

@@ -2,7 +2,8 @@
 
 The test-only distribution in tests/fixtures/thirdparty_plugin is pip-installed into a temporary folder
 (no deps, no build isolation, no index: nothing leaves the machine) and a fresh interpreter with that
-folder on PYTHONPATH loads it by name, next to the in-tree plugins.
+folder on PYTHONPATH loads its class by name, next to the in-tree plugins, and runs it in a mission.
+The class defines neither ``check_params`` nor ``create``: the RobotPlugin defaults serve.
 """
 
 from __future__ import annotations
@@ -29,13 +30,18 @@ CHILD = textwrap.dedent(f"""
     from live_bt.plugins import installed_plugins, load_plugin
     from live_bt.robot import PluginContext, RobotModel, RobotPlugin
 
-    factory = load_plugin({NAME!r})
-    robot = factory("t1", RobotModel(), {{"start": [1.0, 2.0, 0.0]}}, PluginContext(clock=SimClock(5.0)))
-    assert isinstance(robot, RobotPlugin), type(robot)
+    from live_bt.executive.mission_run import run_mission
+
+    cls = load_plugin({NAME!r})
+    assert issubclass(cls, RobotPlugin) and cls.check_params(RobotModel(), {{}}) is None
+    robot = cls.create("t1", RobotModel(), {{"start": [1.0, 2.0, 0.0]}}, PluginContext(clock=SimClock(5.0)))
+    assert isinstance(robot, cls), type(robot)
     handle = robot.navigate(Pose2D(3.0, 4.0, 0.5))
     print("status", handle.status.value, robot.pose().pose.as_tuple(), robot.pose().stamp)
     print("module", type(robot).__module__)
     print("installed", sorted(installed_plugins()))
+    result = run_mission("live_short", overrides={{"hsr": {NAME!r}}}, time_limit=3.0, plots=False, bag=False)
+    print("run", result["end_reason"], result["robots"]["hsr"]["status"])
     try:
         load_plugin("demo_teleportr")
     except PluginNotFoundError as e:
@@ -65,6 +71,7 @@ def test_third_party_plugin_is_found_by_name(site):
     out = dict(line.split(" ", 1) for line in proc.stdout.splitlines())
     assert out["status"] == "succeeded (3.0, 4.0, 0.5) 5.0"
     assert out["module"] == "live_bt_demo_robot.plugin"
+    assert out["run"] == "time_limit done"       # teleported along its whole plan within the mission's 3 s
     installed = eval(out["installed"])  # a printed list of names
     assert {NAME, "sim", "a1", "hsr"} <= set(installed)
     # the unknown-name error lists every installed plugin, the third party's included, and suggests the close one

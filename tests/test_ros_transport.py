@@ -25,8 +25,8 @@ class Rig:
     def __init__(self, choice, template):
         import copy
 
+        from live_bt.executive.assembly import local_search_map
         from live_bt.ros2.ros_node import RosNode
-        from live_bt.ros2.team_setup import local_search_map
         from live_bt.ros2.transport import RemoteServer, ServerNode
 
         self.choice = choice
@@ -63,7 +63,7 @@ class Rig:
 @pytest.fixture(scope="module")
 def template():
     need_private_dds()
-    from live_bt.ros2.team_setup import build_server, choose_run
+    from live_bt.executive.assembly import build_server, choose_run
 
     choice = choose_run("live_short", initial_condition=1, targets=0)
     server = build_server(choice, SimClock())

@@ -7,7 +7,7 @@ import math
 
 import numpy as np
 from live_bt_sim.models import default_model
-from live_bt_sim.plugin import create
+from live_bt_sim.plugin import SimRobotPlugin, get_world
 
 from live_bt.clock import SimClock
 from live_bt.geometry import Pose2D
@@ -39,9 +39,9 @@ def test_two_robots_on_the_real_ahg_apartment_map(shared_data, tmp_path):
     world = load_world(tmp_path / "world.yaml")
     clock = SimClock()
     ctx = PluginContext(clock=clock, world=world, seed=0)
-    hsr = create("hsr", default_model("hsr"), {}, ctx)
-    a1 = create("a1", default_model("a1"), {}, ctx)
-    sim = ctx.shared["sim_world"]
+    hsr = SimRobotPlugin.create("hsr", default_model("hsr"), {}, ctx)
+    a1 = SimRobotPlugin.create("a1", default_model("a1"), {}, ctx)
+    sim = get_world(ctx)
     assert sim.active_targets == ("By Node 15", "Far Corner")
     h_hsr = hsr.navigate(Pose2D(-2.31, 4.06, math.pi / 2))    # node 4, facing the target by node 15
     h_a1 = a1.navigate(Pose2D(-3.64, -4.78, 0.0))             # node 20
@@ -72,8 +72,8 @@ def test_shipped_apartment_world_runs_both_robots():
     world = load_world(shipped_world("apartment"))
     clock = SimClock()
     ctx = PluginContext(clock=clock, world=world, seed=1)
-    robots = {n: create(n, default_model(n), {"initial_condition": 1}, ctx) for n in ("a1", "hsr")}
-    sim = ctx.shared["sim_world"]
+    robots = {n: SimRobotPlugin.create(n, default_model(n), {"initial_condition": 1}, ctx) for n in ("a1", "hsr")}
+    sim = get_world(ctx)
     assert set(sim.active_targets) == set(world.target_sets[0])
     assert robots["hsr"].true_pose == world.initial_conditions[1]["hsr"]
     clock.advance(10.0)

@@ -7,7 +7,7 @@ from pathlib import Path
 
 import numpy as np
 from live_bt_sim.models import default_model
-from live_bt_sim.plugin import create
+from live_bt_sim.plugin import SimRobotPlugin, get_world
 
 from live_bt.clock import SimClock
 from live_bt.geometry import Pose2D
@@ -47,8 +47,8 @@ def make(world: World, robots: dict[str, dict], seed: int = 0, clock: SimClock |
         params = dict(params)
         kind = params.pop("kind", "hsr")
         model = params.pop("model", None) or default_model(kind)
-        out[name] = create(name, model, params, ctx)
-    return out, ctx.shared["sim_world"], clock
+        out[name] = SimRobotPlugin.create(name, model, params, ctx)
+    return out, get_world(ctx), clock
 
 
 def drive(robot, clock: SimClock, goal: Pose2D, limit: float = 120.0, tick: float = 0.2):

@@ -10,10 +10,11 @@ import pytest
 from live_bt_sim.config import DriftParams
 from live_bt_sim.localization_drift import LocalizationDrift
 from live_bt_sim.models import default_model
-from live_bt_sim.plugin import create
+from live_bt_sim.plugin import SimRobotPlugin, get_world
 from test_sim_helpers import corridor_world, drive, make, quiet, room_world
 
 from live_bt.clock import SimClock, WallClock
+from live_bt.errors import UnknownParameterError
 from live_bt.geometry import Pose2D
 from live_bt.plugins import load_plugin
 from live_bt.robot import FailureReason, NavStatus, PluginContext
@@ -35,8 +36,9 @@ def two_robot_run(seed: int, tick: float = 0.2, seconds: float = 40.0):
     return robots, sim, np.concatenate(scans), dets
 
 
-def test_entry_point_is_the_factory():
-    assert load_plugin("sim") is create
+def test_entry_point_is_the_plugin_class():
+    assert load_plugin("sim") is SimRobotPlugin
+    assert SimRobotPlugin.simulated and SimRobotPlugin.sim_clock
 
 
 def test_same_seed_same_run_bit_for_bit_and_seeds_differ():
@@ -84,31 +86,37 @@ def test_robots_share_one_world_in_the_context():
 def test_unknown_and_bad_params_are_refused_with_their_names():
     world = room_world()
     ctx = PluginContext(clock=SimClock(), world=world, seed=0)
-    with pytest.raises(KeyError, match="warp_speed"):
-        create("hsr", default_model("hsr"), {"start": [1, 1, 0], "warp_speed": 3}, ctx)
-    with pytest.raises(KeyError, match="drift.sigma"):
-        create("hsr", default_model("hsr"), {"start": [1, 1, 0], "drift": {"sigma": 1}}, ctx)
+
+    def create(params, context=ctx):
+        return SimRobotPlugin.create("hsr", default_model("hsr"), params, context)
+
+    with pytest.raises(UnknownParameterError, match="warp_speed") as e:
+        create({"start": [1, 1, 0], "warp_speed": 3})
+    assert e.value.unknown == ["warp_speed"] and "active_targets" in e.value.valid and e.value.key is None
+    with pytest.raises(UnknownParameterError, match="sigma") as e:
+        create({"start": [1, 1, 0], "drift": {"sigma": 1}})
+    assert e.value.key == "drift" and e.value.unknown == ["sigma"] and "correction_tau" in e.value.valid
     with pytest.raises(ValueError, match="fall_hazard_per_m"):
-        create("hsr", default_model("hsr"), {"start": [1, 1, 0], "fall_hazard_per_m": -1}, ctx)
+        create({"start": [1, 1, 0], "fall_hazard_per_m": -1})
     with pytest.raises(ValueError, match="start"):
-        create("hsr", default_model("hsr"), {"start": [1, "x", 0]}, ctx)
+        create({"start": [1, "x", 0]})
     with pytest.raises(ValueError, match="glare"):
-        create("hsr", default_model("hsr"), {"start": [1, 1, 0], "detector": {"glare": 2.0}}, ctx)
+        create({"start": [1, 1, 0], "detector": {"glare": 2.0}})
     with pytest.raises(KeyError, match="Nowhere"):
-        create("hsr", default_model("hsr"), {"start": [1, 1, 0], "active_targets": ["Nowhere"]}, ctx)
+        create({"start": [1, 1, 0], "active_targets": ["Nowhere"]})
     with pytest.raises(ValueError, match="SimClock"):
-        create("hsr", default_model("hsr"), {"start": [1, 1, 0]}, PluginContext(clock=WallClock(), world=world))
+        create({"start": [1, 1, 0]}, PluginContext(clock=WallClock(), world=world))
     with pytest.raises(ValueError, match="touching"):
-        create("hsr", default_model("hsr"), {"start": [0.1, 1.0, 0]}, ctx)
+        create({"start": [0.1, 1.0, 0]})
 
 
 def test_world_level_params_must_agree_between_robots():
     ctx = PluginContext(clock=SimClock(), world=room_world(), seed=0)
-    create("a", default_model("hsr"), {"start": [2, 2, 0], "dt": 0.05}, ctx)
+    SimRobotPlugin.create("a", default_model("hsr"), {"start": [2, 2, 0], "dt": 0.05}, ctx)
     with pytest.raises(ValueError, match="dt"):
-        create("b", default_model("hsr"), {"start": [6, 2, 0], "dt": 0.1}, ctx)
-    create("c", default_model("hsr"), {"start": [6, 5, 0], "dt": 0.05}, ctx)
-    assert ctx.shared["sim_world"].dt == 0.05
+        SimRobotPlugin.create("b", default_model("hsr"), {"start": [6, 2, 0], "dt": 0.1}, ctx)
+    SimRobotPlugin.create("c", default_model("hsr"), {"start": [6, 5, 0], "dt": 0.05}, ctx)
+    assert get_world(ctx).dt == 0.05
 
 
 def test_start_from_the_worlds_initial_condition():
@@ -214,20 +222,20 @@ def test_people_walk_their_routes_yield_and_show_in_scans():
     assert turned  # after waiting a while the person turned back
 
 
-def test_context_options_and_check_params():
-    from live_bt_sim.plugin import check_params
-
+def test_context_start_targets_and_check_params():
+    check_params = SimRobotPlugin.check_params
     world = room_world(targets={"a": (2.0, 6.0, 0.0), "b": (8.0, 6.0, 0.0)},
                        starts={"hsr": Pose2D(3.0, 2.0, 0.0)})
     world.initial_conditions.append({"hsr": Pose2D(7.0, 2.0, 0.0)})
-    ctx = PluginContext(clock=SimClock(), world=world, seed=0, options={"initial_condition": 1, "targets": ["b"]})
-    r = create("hsr", default_model("hsr"), {}, ctx)
-    assert r.true_pose == Pose2D(7.0, 2.0, 0.0)
-    sim = ctx.shared["sim_world"]
+    ctx = PluginContext(clock=SimClock(), world=world, seed=0, targets=("b",))
+    r = SimRobotPlugin.create("hsr", default_model("hsr"), {}, ctx.for_robot(Pose2D(7.0, 2.0, 0.0)))
+    assert r.true_pose == Pose2D(7.0, 2.0, 0.0) and r.ground_truth() == r.true_pose
+    assert r.run_truth() is r.sim.truth
+    sim = get_world(ctx)
     assert sim.active_targets == ("b",)
     assert sim.true_pose("hsr") == r.true_pose and sim.true_pose("not_simulated") is None
     assert check_params(default_model("a1"), {"fall_hazard_per_m": 0.01}).fall_hazard_per_m == 0.01
-    with pytest.raises(KeyError, match="colour"):
+    with pytest.raises(UnknownParameterError, match="colour"):
         check_params(default_model("hsr"), {"detector": {"colour": 1}})
     with pytest.raises(ValueError, match="dt"):
         check_params(default_model("hsr"), {"dt": 0})

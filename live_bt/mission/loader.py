@@ -16,6 +16,7 @@ from typing import Any
 
 from ..errors import InputError, LiveBtError, SourceLocation
 from ..located import YList, YMap, load_located, location_of
+from ..plugins import installed_plugins, load_plugin
 from ..robot import RobotModel
 from .fields import check_mapping
 from .problems import Problems, ValidationFailed, suggest
@@ -153,8 +154,6 @@ def _relative(value: str, loc: SourceLocation) -> Path:
 
 def _check_team(team: Any, loc: SourceLocation, problems: Problems, overrides: dict[str, str],
                 check_plugins: bool) -> list[RobotEntry]:
-    from ..plugins import installed_plugins
-
     if not isinstance(team, list) or not team:
         problems.add("'team' must be a non-empty list of robots ({name, plugin, model, params})", loc, "team")
         return []
@@ -308,11 +307,13 @@ def load_mission(name_or_path: str | os.PathLike, overrides: dict[str, str] | No
     if "tree" in data:
         tree = _load_tree(data, problems)
     _check_section_params(live, server, data, problems)
-    if run.get("clock") == "wall":
+    if run.get("clock") == "wall" and check_plugins:
+        installed = installed_plugins()
         for robot in team:
-            if robot.plugin == "sim":
-                problems.add(f"robot '{robot.name}' uses the simulator, which steps on simulated time: use "
-                             "clock: sim, or a hardware plugin", data["run"].loc_of("clock"), "run.clock")
+            if robot.plugin in installed and load_plugin(robot.plugin).sim_clock:
+                problems.add(f"robot '{robot.name}' uses a simulator (plugin '{robot.plugin}'), which steps on "
+                             "simulated time: use clock: sim, or a hardware plugin", data["run"].loc_of("clock"),
+                             "run.clock")
                 break
     mission = Mission(name=top.get("name") or path.stem, path=path, description=top.get("description") or "",
                       world_path=world_path, team=team, setting=planner.get("setting", ""), live=live,

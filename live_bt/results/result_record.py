@@ -1,7 +1,7 @@
 """result.json: the record of one run (setting, seed, world, initial condition, targets, outcome, lengths).
 
-``build_result`` gathers it from the RunLog, the search server and the simulator's truth so the runner
-does not have to; ``RESULT_KEYS`` lists the top-level keys the bench relies on.
+``build_result`` gathers it from the RunLog, the search server and the simulator's RunTruth (a plugin's
+``run_truth()``) so the runner does not have to; ``RESULT_KEYS`` lists the top-level keys the bench relies on.
 """
 
 from __future__ import annotations
@@ -10,6 +10,7 @@ from collections.abc import Mapping
 from typing import Any
 
 from ..geometry import Pose2D
+from ..robot import RunTruth
 from .failure_modes import classify_failure
 from .run_log import RunLog
 
@@ -22,12 +23,12 @@ def build_result(*, setting: str, seed: int, world: Any, initial_condition: int,
                  targets: list[str], run_log: RunLog, server: Any = None, planner: str | None = None,
                  live: bool | None = None, reallocate_on_failure: bool | None = None,
                  robot_failures: list | None = None, kinds: Mapping[str, str] | None = None,
-                 visibility: Any = None, truth: Any = None, end_time: float | None = None,
+                 visibility: Any = None, truth: RunTruth | None = None, end_time: float | None = None,
                  end_reason: str | None = None, extra: Mapping[str, Any] | None = None) -> dict:
     """The result.json mapping of one run.
 
     ``setting`` is the experiment setting (lidar_cpp / visual_cpp / live / live_realloc); ``planner`` the
-    coverage setting. Robot failures default to the server's record, visibility to the truth's.
+    coverage setting. Robot failures default to the server's record, visibility to the truth's camera frames.
     """
     cfg = getattr(server, "config", None)
     planner = planner or getattr(cfg, "setting", None)
@@ -41,7 +42,7 @@ def build_result(*, setting: str, seed: int, world: Any, initial_condition: int,
         if not robot_failures:
             robot_failures = _failures_from_log(run_log, kinds)
     if visibility is None and truth is not None:
-        visibility = visibility_from_truth(truth)
+        visibility = truth.frames
     found_map = server.found_targets() if server is not None else _first_detections(run_log, targets)
     outcome = classify_failure(targets, found_map, robot_failures, visibility, reallocated=realloc,
                                coverage_complete=end_reason == "coverage_complete")
@@ -102,24 +103,12 @@ def build_result(*, setting: str, seed: int, world: Any, initial_condition: int,
     return result
 
 
-def visibility_from_truth(truth: Any) -> Any:
-    """The simulator's camera-visibility records (target in a frame, detected or not), however it names them."""
-    for attr in ("visibility", "camera_frames", "target_frames", "visibility_records", "frames"):
-        v = getattr(truth, attr, None)
-        if callable(v):
-            v = v()
-        if v is not None:
-            return v
-    return None
-
-
-def _true_distance(truth: Any, name: str, run_log: RunLog) -> float:
-    """Distance the robot really travelled: the simulator's integral when it has one, else the logged poses."""
-    fn = getattr(truth, "distance", None)
-    if callable(fn):
+def _true_distance(truth: RunTruth | None, name: str, run_log: RunLog) -> float:
+    """Distance the robot really travelled: the simulator's when it ran the robot, else the logged poses."""
+    if truth is not None:
         try:
-            return float(fn(name))
-        except (KeyError, ValueError, TypeError):
+            return float(truth.distance(name))
+        except KeyError:            # a robot the simulator did not run (e.g. hardware beside simulated robots)
             pass
     return run_log.path_length(name, truth=True)
 

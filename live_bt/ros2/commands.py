@@ -9,25 +9,44 @@ world, initial condition, target set and seed) and talking over ROS 2 (see trans
     live-bt robot live_short --name hsr
 
 With ``run.clock: sim`` (the shipped missions) every process follows sim-ros' ``/clock``; with
-``--clock wall`` they run on wall time (real robots). A robot whose plugin is ``sim`` in the mission
-is driven in its robot process through the ``hsr`` plugin (the Nav2 bridge) against sim-ros.
-rclpy is imported only when a command runs.
+``--clock wall`` they run on wall time (real robots). sim-ros serves the robots whose plugin class is
+``simulated``; the robot process reaches such a robot through the plugin its class's ``ros_access`` names.
+Every process assembles its part through live_bt.executive.assembly. rclpy is imported only when a command runs.
 """
 
 from __future__ import annotations
 
 import argparse
-import copy
 import signal
 import sys
 import time
-from typing import Any
+from pathlib import Path
 
+from ..cli_args import add_mission_arg, add_robot_arg, plugin_overrides
+from ..clock import SimClock, WallClock
 from ..errors import LiveBtError
+from ..executive.assembly import (
+    RunChoice,
+    build_robot,
+    build_robots,
+    build_runtime,
+    build_server,
+    choose_run,
+    local_search_map,
+    mission_end,
+    plugin_context,
+    with_team,
+)
+from ..executive.mission_run import experiment_setting
+from ..mission.loader import RobotEntry
+from ..plugins import load_plugin
+from ..results.result_record import build_result
+from ..results.run_log import RunLog
+from ..results.writer import write_run
 
 
 def _common(p: argparse.ArgumentParser) -> None:
-    p.add_argument("mission", help="mission file, or the name of a shipped mission (live, live_short, ...)")
+    add_mission_arg(p)
     p.add_argument("--seed", type=int, help="random seed (default: the mission's)")
     p.add_argument("--initial-condition", type=int, metavar="K", help="index of the world's initial conditions")
     p.add_argument("--targets", type=int, metavar="K", help="index of the world's target sets")
@@ -48,11 +67,10 @@ def _parser(cmd: str) -> argparse.ArgumentParser:
         p.add_argument("--out", metavar="DIR", help="write the run directory (result.json, plots, bag) here")
     elif cmd == "robot":
         p.add_argument("--name", required=True, help="which robot of the mission's team this process runs")
-        p.add_argument("--robot", action="append", metavar="NAME=PLUGIN", help="run robot NAME on another plugin")
+        add_robot_arg(p, "run robot NAME on another plugin")
     else:
         p.add_argument("--speed", type=float, default=1.0, help="sim time per wall second (default 1)")
-        p.add_argument("--robot", action="append", metavar="NAME=PLUGIN",
-                       help="change robot NAME's plugin; sim-ros simulates the robots whose plugin is 'sim'")
+        add_robot_arg(p, "change robot NAME's plugin; sim-ros simulates the robots whose plugin is a simulator")
     return p
 
 
@@ -78,9 +96,8 @@ def _say(cmd: str, text: str) -> None:
     print(f"live-bt {cmd} [{time.monotonic() - _T0:6.1f} s wall]: {text}", flush=True)
 
 
-def _clock(args, choice, ros):
-    from ..clock import WallClock
-    from .ros_clock import RosClock
+def _clock(args, choice: RunChoice, ros):
+    from .ros_clock import RosClock  # rclpy: imported only when a command runs
 
     use_ros = args.clock == "ros" or (args.clock == "auto" and choice.mission.run["clock"] == "sim")
     return RosClock(ros) if use_ros else WallClock()
@@ -92,16 +109,8 @@ def _wait_clock(args, clock) -> None:
         raise LiveBtError(f"no /clock within {args.wait:.0f} s: start `live-bt sim-ros` (or use --clock wall)")
 
 
-def _overrides(pairs) -> dict[str, str]:
-    from ..cli import _overrides as parse
-
-    return parse(pairs)
-
-
 def cmd_server(args, stop) -> int:
-    from ..results.run_log import RunLog
-    from .ros_node import RosNode
-    from .team_setup import build_server, choose_run
+    from .ros_node import RosNode  # rclpy: imported only when a command runs
     from .transport import ServerNode
 
     choice = choose_run(args.mission, args.seed, args.initial_condition, args.targets)
@@ -125,13 +134,9 @@ def cmd_server(args, stop) -> int:
                     if target not in announced:
                         announced.add(target)
                         _say("server", f"t = {now:.1f} s: {det.robot} found {target}")
-                if server.done():
-                    reason = "all_targets_found"
-                elif not server.healthy_robots():
-                    reason = "team_failed"
-                elif now >= limit:
-                    reason = "time_limit"
-                elif stop():
+                # the server sees each robot's failure, not whether its tree is idle
+                reason = mission_end(now, limit, server.done(), [(r.failed, r.failed) for r in server.robots.values()])
+                if reason is None and stop():
                     reason = "stopped"
             time.sleep(0.05)
         end = clock.now()
@@ -150,13 +155,7 @@ def cmd_server(args, stop) -> int:
         ros.close()
 
 
-def _write(out: str, choice, server, log, end: float, reason: str) -> None:
-    from pathlib import Path
-
-    from ..executive.mission_run import experiment_setting
-    from ..results.result_record import build_result
-    from ..results.writer import write_run
-
+def _write(out: str, choice: RunChoice, server, log, end: float, reason: str) -> None:
     kinds = {e.name: e.model.kind for e in choice.mission.team}
     for name, rec in server.robots.items():      # the server knows each robot's end, not its tree states
         log.robot_status(name, end, "failed" if rec.failed else "done", rec.reason if rec.failed else None)
@@ -168,41 +167,35 @@ def _write(out: str, choice, server, log, end: float, reason: str) -> None:
     _say("server", f"results written to {path}/")
 
 
-def _robot_plugin(entry) -> tuple[str, dict[str, Any]]:
-    """The plugin and params the robot process uses: a simulated robot is reached through the Nav2 bridge."""
-    if entry.plugin != "sim":
-        return entry.plugin, dict(entry.params)
-    return "hsr", {"namespace": f"/{entry.name}", "fall_topic": "fallen"}
+def _robot_plugin(entry: RobotEntry) -> tuple[str, dict | None]:
+    """The plugin (and params, None for the mission's) this robot process uses: sim-ros serves simulated ones."""
+    cls = load_plugin(entry.plugin)
+    if not cls.simulated:
+        return entry.plugin, None
+    access = cls.ros_access(entry.name)
+    if access is None:
+        raise LiveBtError(f"robot '{entry.name}': plugin '{entry.plugin}' is simulated but names no plugin that "
+                          "reaches it over ROS 2 (ros_access)")
+    return access
 
 
 def cmd_robot(args, stop) -> int:
-    from ..bt.context import RobotContext
-    from ..executive.mission_run import _perception
-    from ..executive.runtime import RobotRuntime, observed_fn
-    from ..executive.waypoint_manager import WaypointManager
-    from ..mission.tree_spec import build_tree
-    from ..plugins import load_plugin
-    from ..results.run_log import RunLog
-    from ..robot import PluginContext
-    from .ros_node import RosNode
-    from .team_setup import choose_run, local_search_map
+    from .ros_node import RosNode  # rclpy: imported only when a command runs
     from .transport import RemoteServer
 
-    choice = choose_run(args.mission, args.seed, args.initial_condition, args.targets, _overrides(args.robot))
+    choice = choose_run(args.mission, args.seed, args.initial_condition, args.targets, plugin_overrides(args.robot))
     mission, name = choice.mission, args.name
     entry = next((e for e in mission.team if e.name == name), None)
     if entry is None:
         raise LiveBtError(f"robot '{name}' is not in mission '{mission.name}' (team: {[e.name for e in mission.team]})")
     plugin_name, params = _robot_plugin(entry)
-    if plugin_name != entry.plugin:
+    if params is not None:
         _say("robot", f"{name}: plugin '{entry.plugin}' runs in `live-bt sim-ros`; reaching it through '{plugin_name}'")
     ros = RosNode(f"live_bt_robot_{name}")
     plugin = None
     try:
         clock = _clock(args, choice, ros)
-        context = PluginContext(clock=clock, world=choice.world, seed=choice.seed,
-                                options={"initial_condition": choice.initial_condition, "targets": choice.targets})
-        plugin = load_plugin(plugin_name)(name, entry.model, params, context)
+        plugin = build_robot(choice, entry, plugin_context(choice, clock), load_plugin(plugin_name), params)
         grid, sm = local_search_map(choice)
         remote = RemoteServer(ros, name, [e.name for e in mission.team], grid, sm, clock,
                               mission.server["heartbeat_timeout"])
@@ -214,13 +207,8 @@ def cmd_robot(args, stop) -> int:
                 raise LiveBtError(f"{name}: no {'plan from the server' if not remote.has_plan() else 'pose'} "
                                   f"within {args.wait:.0f} s (is `live-bt server` / the robot running?)")
             time.sleep(0.05)
-        live = mission.live
-        wpm = WaypointManager(live["min_priority_interval"], live["skip_observed"],
-                              observed_fn(remote, mission.setting, 1.0, live["observed_fraction"]))
-        ctx = RobotContext(name, plugin, clock, wpm, remote)
-        tree = build_tree(mission.tree, ctx)
-        classifier, regions = _perception(mission, choice.world, name)
-        rt = RobotRuntime(name, plugin, ctx, tree, remote, RunLog(choice.world), classifier, regions)
+        rt = build_runtime(choice, name, plugin, clock, remote, RunLog(choice.world))
+        ctx = rt.ctx
         run = mission.run
         dt, period = 1.0 / run["tick_rate"], 1.0 / run["perception_rate"]
         limit = run["time_limit"] if args.time_limit is None else args.time_limit
@@ -235,7 +223,8 @@ def cmd_robot(args, stop) -> int:
             if ctx.state != state:
                 state = ctx.state
                 _say("robot", f"{name}: t = {now:.1f} s: {state}")
-            if remote.done() or now >= limit or stop():
+            # a robot process sees only its own robot: it keeps serving (heartbeats) until the mission ends
+            if mission_end(now, limit, remote.done()) is not None or stop():
                 break
             clock.advance(dt)
         _say("robot", f"{name}: {'mission over: all targets found' if remote.done() else 'stopped'} at "
@@ -251,21 +240,20 @@ def cmd_robot(args, stop) -> int:
 
 
 def cmd_sim_ros(args, stop) -> int:
-    from .ros_node import RosNode
+    from .ros_node import RosNode  # rclpy: imported only when a command runs
     from .sim_bridge import SimRosWorld
-    from .team_setup import choose_run
 
-    choice = choose_run(args.mission, args.seed, args.initial_condition, args.targets, _overrides(args.robot))
-    simulated = [e for e in choice.mission.team if e.plugin == "sim"]
+    choice = choose_run(args.mission, args.seed, args.initial_condition, args.targets, plugin_overrides(args.robot))
+    simulated = [e for e in choice.mission.team if load_plugin(e.plugin).simulated]
     if not simulated:
-        raise LiveBtError(f"no robot of mission '{choice.mission.name}' has plugin 'sim': nothing to simulate "
-                          "(use --robot NAME=sim)")
-    choice.mission = copy.copy(choice.mission)
-    choice.mission.team = simulated          # a robot on real hardware is not simulated
+        raise LiveBtError(f"no robot of mission '{choice.mission.name}' has a simulated plugin: nothing to simulate "
+                          "(use --robot NAME=PLUGIN with a simulator plugin)")
+    choice = with_team(choice, simulated)          # a robot on real hardware is not simulated
     ros = RosNode("live_bt_sim_ros")
     world = None
     try:
-        world = SimRosWorld(choice, ros, speed=args.speed)
+        clock = SimClock()
+        world = SimRosWorld(ros, clock, build_robots(choice, plugin_context(choice, clock)), speed=args.speed)
         ros.start()
         _say("sim-ros", f"serving {list(world.robots)} under /<robot>/...; waiting for the server and the robots")
         if not world.wait_for_team(args.wait):
@@ -288,7 +276,7 @@ def main(cmd: str, argv: list[str]) -> int:
     if cmd not in handlers:
         raise LiveBtError(f"unknown ROS 2 command '{cmd}' (expected one of {sorted(handlers)})")
     args = _parser(cmd).parse_args(argv)
-    from .ros_node import require_rclpy
+    from .ros_node import require_rclpy  # rclpy: imported only when a command runs
 
     require_rclpy()
     try:

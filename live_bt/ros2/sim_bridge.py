@@ -1,14 +1,14 @@
 """``live-bt sim-ros``: the simulated world served over ROS 2 as real robots running Nav2 would serve it.
 
-For every robot of the mission whose plugin is ``sim``, under ``/<robot>``: localization on ``amcl_pose``
-(PoseWithCovarianceStamped, the simulator's drifting estimate), the laser on ``scan``, detections on
-``detected_objects`` (MarkerArray), ``bumper`` / ``fallen`` (std_msgs/Bool), and Nav2's topic interface
-(``goal_pose``, ``navigate_to_pose/_action/status``, ``navigate_to_pose/_action/cancel_goal``). Sim time is
-published on ``/clock`` at ``speed`` times real time; it is held at 0 until the search server and every
-robot process are there, so no one's heartbeat starts before the others. Sim time also waits for a
-robot process whose last ``/<robot>/pose`` lags more than ``max_lag`` s behind (a starved process on a
-busy machine would otherwise look silent to the server); one that lags for ``gone_after`` wall seconds
-is taken as gone and no longer waited for. One node; its callbacks
+For every simulated robot of the mission (built by live_bt.executive.assembly), under ``/<robot>``:
+localization on ``amcl_pose`` (PoseWithCovarianceStamped, the simulator's drifting estimate), the laser on
+``scan``, detections on ``detected_objects`` (MarkerArray), ``bumper`` / ``fallen`` (std_msgs/Bool), and
+Nav2's topic interface (``goal_pose``, ``navigate_to_pose/_action/status``,
+``navigate_to_pose/_action/cancel_goal``). Sim time is published on ``/clock`` at ``speed`` times real time;
+it is held at 0 until the search server and every robot process are there, so no one's heartbeat starts before
+the others. Sim time also waits for a robot process whose last ``/<robot>/pose`` lags more than ``max_lag`` s
+behind (a starved process on a busy machine would otherwise look silent to the server); one that lags for
+``gone_after`` wall seconds is taken as gone and no longer waited for. One node; its callbacks
 (spin thread) and the simulation steps (main thread) take turns under the node's lock.
 """
 
@@ -19,7 +19,9 @@ import time
 import uuid
 from dataclasses import dataclass
 
-from ..robot import FailureReason, NavStatus
+from ..clock import SimClock
+from ..executive.assembly import mission_end
+from ..robot import FailureReason, NavStatus, RobotPlugin
 from .convert import (
     detection_markers,
     laserscan_msg,
@@ -140,27 +142,21 @@ class SimNavServer:
 class SimRosWorld:
     """The mission's robots in the simulator, each behind a SimNavServer, and /clock (see the module docstring)."""
 
-    def __init__(self, choice, ros, speed: float = 1.0, dt: float = 0.05, max_lag: float = 1.0,
-                 gone_after: float = 5.0):
-        from geometry_msgs.msg import PoseStamped
+    def __init__(self, ros, clock: SimClock, robots: dict[str, RobotPlugin], speed: float = 1.0, dt: float = 0.05,
+                 max_lag: float = 1.0, gone_after: float = 5.0):
+        """``robots``: the simulated robots by name, stepping on ``clock`` (which this world advances)."""
+        from geometry_msgs.msg import PoseStamped  # ROS messages: rclpy is imported only when sim-ros runs
         from rosgraph_msgs.msg import Clock as ClockMsg
         from std_msgs.msg import String
 
-        from ..clock import SimClock
-        from ..executive.mission_run import _make_robots
-        from ..robot import PluginContext
         from .ros_node import reliable_latched
         from .transport import STATUS_TOPIC
 
         if speed <= 0 or dt <= 0:
             raise ValueError("sim-ros needs speed > 0 and dt > 0")
-        self.choice, self.ros, self.speed, self.dt = choice, ros, float(speed), float(dt)
-        self.clock = SimClock()
-        self.context = PluginContext(clock=self.clock, world=choice.world, seed=choice.seed, shared={},
-                                     options={"initial_condition": choice.initial_condition,
-                                              "targets": choice.targets})
-        self.robots, _ = _make_robots(choice.mission, choice.world, choice.targets, choice.initial_condition,
-                                      self.context)
+        self.ros, self.speed, self.dt = ros, float(speed), float(dt)
+        self.clock = clock
+        self.robots = dict(robots)
         self.servers = [SimNavServer(ros, name, robot) for name, robot in self.robots.items()]
         self.ClockMsg = ClockMsg
         self.clock_pub = ros.node.create_publisher(ClockMsg, "/clock", 10)
@@ -237,12 +233,13 @@ class SimRosWorld:
                     s.step(now)
             if should_stop():
                 return "stopped"
-            if self.server_status.get("done") and done_at is None:
-                done_at = time.monotonic()
-            if done_at is not None and time.monotonic() - done_at > linger:
-                return "all_targets_found"
-            if now >= time_limit:
-                return "time_limit"
+            reason = mission_end(now, time_limit, bool(self.server_status.get("done")))
+            if reason == "all_targets_found":      # served a moment longer, so every process sees the end
+                done_at = time.monotonic() if done_at is None else done_at
+                if time.monotonic() - done_at > linger:
+                    return reason
+            elif reason is not None:
+                return reason
             delay = wall0 + k * self.dt / self.speed - time.monotonic()
             if delay > 0:
                 time.sleep(delay)

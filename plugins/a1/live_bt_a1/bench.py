@@ -17,7 +17,7 @@ from live_bt.geometry import Pose2D
 from live_bt.robot import NavStatus, PluginContext, RobotModel
 
 from .carrot_planner import CarrotPlanner
-from .plugin import create
+from .plugin import A1Plugin
 
 
 def planner_update_us(repeats: int = 5, n: int = 20000) -> float:
@@ -49,7 +49,7 @@ def can_realtime_factor(repeats: int = 3, dt: float = 0.01) -> float:
     for _ in range(repeats):
         clock = SimClock()
         model = RobotModel(kind="a1", footprint_radius=0.3, max_linear_speed=0.6, max_angular_speed=1.0)
-        robot = create("a1", model, {"can": {"channel": f"bench-{uuid.uuid4().hex[:6]}"}, "emulator": True},
+        robot = A1Plugin.create("a1", model, {"can": {"channel": f"bench-{uuid.uuid4().hex[:6]}"}, "emulator": True},
                        PluginContext(clock=clock))
         t0 = time.perf_counter()
         for goal in (Pose2D(6, 0, math.pi), Pose2D(0, 0, 0)):

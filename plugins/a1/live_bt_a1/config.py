@@ -6,13 +6,20 @@ import math
 from typing import Any, TypeVar
 
 from live_bt.dataclass_mapping import dataclass_from_mapping
+from live_bt.errors import ParameterError, UnknownParameterError
 
 T = TypeVar("T")
 
 
 def from_mapping(cls: type[T], data: dict[str, Any] | None, where: str) -> T:
-    """``cls(**data)`` after checking the keys (live_bt.dataclass_mapping); ValueError names ``where`` and the key."""
-    return dataclass_from_mapping(cls, data, f"A1 '{where}'", error=ValueError)
+    """``cls(**data)`` after checking the keys (live_bt.dataclass_mapping); a ParameterError names ``where``.
+
+    Unknown keys give UnknownParameterError keyed by the section (``can``, ``carrot``, ...; none for ``params``).
+    """
+    try:
+        return dataclass_from_mapping(cls, data, f"A1 '{where}'", error=ParameterError)
+    except UnknownParameterError as exc:
+        raise exc.located(None, None if where == "params" else where) from None
 
 
 def positive(where: str, key: str, value: Any, ceiling: float | None = None) -> float:

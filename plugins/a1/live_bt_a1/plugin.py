@@ -20,6 +20,7 @@ import numpy as np
 
 from live_bt.detection import Detection
 from live_bt.geometry import Pose2D
+from live_bt.maps.navgrid import NavGrid
 from live_bt.robot import (
     FailureReason,
     GoalHandle,
@@ -33,9 +34,13 @@ from live_bt.robot import (
 from live_bt.scan import LaserScan
 
 from .base_adapter import ADAPTERS, BaseAdapter, make_adapter
+from .can_adapter import CanConfig
 from .carrot_planner import CarrotParams, CarrotPlanner
 from .clock_driver import ClockDriver
 from .config import from_mapping, positive
+from .emulated_lidar import EmulatedLidar
+from .emulator import A1BaseEmulator, EmulatorConfig
+from .ros2_adapter import Ros2Config
 from .safety import STALE_TIMEOUT_CEILING, SafetyLayer, SafetyLimits
 
 
@@ -93,18 +98,35 @@ class A1Params:
 LIDAR_SOURCES = ("auto", "emulated", "none")
 
 
-# The A1's goals are plain GoalHandles (the plugin's control loop finishes them); the old name stays for callers.
-A1NavigationHandle = GoalHandle
-
-
 class A1Plugin(RobotPlugin):
-    """A Unitree A1 as the executive sees it (see the module docstring)."""
+    """A Unitree A1 as the executive sees it (see the module docstring); its goals are plain GoalHandles."""
+
+    @classmethod
+    def check_params(cls, model: RobotModel, params: dict[str, Any] | None) -> A1Params:
+        """Validate the params for ``model`` without opening a bus or a node (for ``live-bt validate``).
+
+        Raises UnknownParameterError / ValueError naming the key, as ``create`` would.
+        """
+        p = A1Params.from_dict(params)
+        carrot = CarrotParams.from_model(model, control_period=1.0 / p.control_rate, **p.carrot)
+        SafetyLimits.from_planner(carrot, p.stale_timeout)
+        if p.adapter == "can":
+            CanConfig.from_dict(p.can)
+            if isinstance(p.emulator, dict):
+                EmulatorConfig.from_dict(p.emulator)
+        else:
+            Ros2Config.from_dict(p.ros2)
+        return p
+
+    @classmethod
+    def create(cls, name: str, model: RobotModel, params: dict[str, Any] | None, context: PluginContext) -> A1Plugin:
+        return cls(name, model, A1Params.from_dict(params), context)
 
     def __init__(self, name: str, model: RobotModel, params: A1Params, context: PluginContext,
                  adapter: BaseAdapter | None = None):
         self.name, self.model, self.clock = name, model, context.clock
         self.params = params
-        self.start = params.start if params.start is not None else _initial_pose(name, context)
+        self.start = params.start if params.start is not None else (context.start or Pose2D(0.0, 0.0, 0.0))
         self.carrot_params = CarrotParams.from_model(model, control_period=1.0 / params.control_rate,
                                                      **params.carrot)
         self.safety = SafetyLayer(SafetyLimits.from_planner(self.carrot_params, params.stale_timeout))
@@ -144,13 +166,10 @@ class A1Plugin(RobotPlugin):
         world = context.world
         if world is None or not hasattr(world, "static_grid"):
             return None
-        from live_bt.maps.navgrid import NavGrid
-
         inflation = self.params.inflation if self.params.inflation is not None else self.model.footprint_radius
-        key = ("a1_navgrid", round(self.params.plan_resolution, 6), round(float(inflation), 6))
-        if key not in context.shared:  # several A1s of one run share the grid
-            context.shared[key] = NavGrid(world.static_grid(self.params.plan_resolution), inflation)
-        return context.shared[key]
+        key = (A1Plugin, "navgrid", round(self.params.plan_resolution, 6), round(float(inflation), 6))
+        # several A1s of one run share the grid
+        return context.run_slot(key, lambda: NavGrid(world.static_grid(self.params.plan_resolution), inflation))
 
     def _lidar(self, context: PluginContext):
         world, kind = context.world, self.params.lidar
@@ -159,9 +178,7 @@ class A1Plugin(RobotPlugin):
             return None
         if not usable:
             raise ValueError("A1 'lidar: emulated' needs the emulated base (emulator) and a world to ray cast on")
-        from .emulated_lidar import EmulatedLidar
-
-        targets = context.options.get("targets", list(getattr(world, "targets", {}) or {}))
+        targets = context.targets if context.targets is not None else list(getattr(world, "targets", {}) or {})
         rng = np.random.default_rng([int(context.seed), zlib.crc32(f"a1-lidar:{self.name}".encode())])
         return EmulatedLidar(self.model.lidar, world.all_segments(list(targets)), rng)
 
@@ -172,9 +189,6 @@ class A1Plugin(RobotPlugin):
         return bool(params.emulator) or isinstance(params.emulator, dict)
 
     def _start_emulator(self, params: A1Params, context: PluginContext):
-        from .can_adapter import CanConfig
-        from .emulator import A1BaseEmulator, EmulatorConfig
-
         can_cfg = CanConfig.from_dict(params.can)
         emu_cfg = EmulatorConfig.from_dict(params.emulator if isinstance(params.emulator, dict) else {})
         emu = A1BaseEmulator(can_cfg.interface, can_cfg.channel, emu_cfg, **can_cfg.bus_kwargs())
@@ -355,40 +369,3 @@ class A1Plugin(RobotPlugin):
             self.path_length += math.hypot(pose.x - self._last_xy[0], pose.y - self._last_xy[1])
         self._last_xy = (pose.x, pose.y)
 
-
-def _initial_pose(name: str, context: PluginContext) -> Pose2D:
-    """The robot's start pose in the run's initial condition (``context.options['initial_condition']``)."""
-    world = context.world
-    ics = getattr(world, "initial_conditions", None) or []
-    k = int(context.options.get("initial_condition", 0) or 0)
-    if 0 <= k < len(ics) and name in ics[k]:
-        p = ics[k][name]
-        return p if isinstance(p, Pose2D) else Pose2D(*map(float, p))
-    return Pose2D(0.0, 0.0, 0.0)
-
-
-def check_params(model: RobotModel, params: dict[str, Any] | None) -> A1Params:
-    """Validate the plugin's params for ``model`` without opening a bus or a node (for ``live-bt validate``).
-
-    Raises ValueError naming the key, as ``create`` would.
-    """
-    p = A1Params.from_dict(params)
-    carrot = CarrotParams.from_model(model, control_period=1.0 / p.control_rate, **p.carrot)
-    SafetyLimits.from_planner(carrot, p.stale_timeout)
-    if p.adapter == "can":
-        from .can_adapter import CanConfig
-        from .emulator import EmulatorConfig
-
-        CanConfig.from_dict(p.can)
-        if isinstance(p.emulator, dict):
-            EmulatorConfig.from_dict(p.emulator)
-    else:
-        from .ros2_adapter import Ros2Config
-
-        Ros2Config.from_dict(p.ros2)
-    return p
-
-
-def create(name: str, model: RobotModel, params: dict[str, Any] | None, context: PluginContext) -> A1Plugin:
-    """Entry point ``a1`` of the ``live_bt.robots`` group."""
-    return A1Plugin(name, model, A1Params.from_dict(params), context)

@@ -12,6 +12,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from live_bt.dataclass_mapping import dataclass_from_mapping
+from live_bt.errors import ParameterError
 
 POSE_TYPES = ("PoseWithCovarianceStamped", "PoseStamped")
 NAV_MODES = ("auto", "action", "topic")
@@ -59,8 +60,8 @@ class HsrParams:
 
     @classmethod
     def from_dict(cls, data: dict[str, Any] | None) -> HsrParams:
-        """Build from the mission YAML's ``params``; unknown keys (or a non-mapping) raise ValueError naming them."""
-        return dataclass_from_mapping(cls, data, "HSR", error=ValueError)
+        """Build from the mission YAML's ``params``; unknown keys (or a non-mapping) raise a ParameterError."""
+        return dataclass_from_mapping(cls, data, "HSR", error=ParameterError)
 
     def resolved_namespace(self, robot: str) -> str:
         ns = f"/{robot}" if self.namespace is None else self.namespace

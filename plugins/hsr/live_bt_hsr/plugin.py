@@ -1,6 +1,4 @@
-"""The HSR robot plugin (entry point ``hsr``): the robot's own navigation stack and sensors over ROS 2.
-
-    create(name, model, params, context) -> HsrRobot
+"""The HSR robot plugin (entry point ``hsr``, class HsrRobot): the robot's own navigation stack and sensors over ROS 2.
 
 Goals go to the navigator (nav_bridge.py: Nav2's action, or the goal_pose / status / cancel topic
 interface); the pose comes from localization (``amcl_pose``), scans from the laser, detections from a
@@ -62,6 +60,27 @@ class HsrNavigationHandle(GoalHandle):
 
 class HsrRobot(RobotPlugin):
     """See the module docstring. ``counters()`` gives received / malformed message counts."""
+
+    @classmethod
+    def check_params(cls, model: RobotModel | None, params: dict[str, Any] | None) -> HsrParams:
+        """Validate the params (UnknownParameterError naming unknown keys, ValueError bad values); opens nothing."""
+        return HsrParams.from_dict(params)
+
+    @classmethod
+    def create(cls, name: str, model: RobotModel | None, params: dict[str, Any] | None,
+               context: PluginContext) -> HsrRobot:
+        """Build the HSR plugin ``name``; without rclpy the error says what to install (pip install 'live-bt[ros]')."""
+        from live_bt.ros2 import INSTALL_HINT, RosUnavailableError  # ROS layer: optional, heavy (rclpy)
+        from live_bt.ros2.ros_node import require_rclpy
+
+        p = HsrParams.from_dict(params)
+        require_rclpy()
+        try:
+            return cls(name, model or RobotModel(kind="hsr"), p, context)
+        except RosUnavailableError:
+            raise
+        except ImportError as exc:   # a message package is missing
+            raise RosUnavailableError(f"the HSR plugin: {INSTALL_HINT} ({exc})") from exc
 
     def __init__(self, name: str, model: RobotModel, params: HsrParams, context: PluginContext):
         from live_bt.ros2.ros_node import RosNode
@@ -247,17 +266,3 @@ class HsrRobot(RobotPlugin):
     def close(self) -> None:
         self.ros.close()
 
-
-def create(name: str, model: RobotModel | None, params: dict[str, Any] | None, context: PluginContext) -> HsrRobot:
-    """Build the HSR plugin ``name``; without rclpy the error says what to install (pip install 'live-bt[ros]')."""
-    from live_bt.ros2 import INSTALL_HINT, RosUnavailableError
-    from live_bt.ros2.ros_node import require_rclpy
-
-    p = HsrParams.from_dict(params)
-    require_rclpy()
-    try:
-        return HsrRobot(name, model or RobotModel(kind="hsr"), p, context)
-    except RosUnavailableError:
-        raise
-    except ImportError as exc:   # a message package is missing
-        raise RosUnavailableError(f"the HSR plugin: {INSTALL_HINT} ({exc})") from exc

@@ -1,8 +1,8 @@
 """Sim-only parameters of a simulated robot and of its world, with defaults and validation.
 
 Everything here comes from the ``params`` mapping of a robot in the mission YAML. Unknown keys raise
-KeyError naming them; bad values raise ValueError naming the key. Nothing depends on the planner
-setting: the same world and robots serve Lidar CPP, Visual CPP and LIVE alike.
+UnknownParameterError naming them and the valid ones; bad values raise ValueError naming the key. Nothing
+depends on the planner setting: the same world and robots serve Lidar CPP, Visual CPP and LIVE alike.
 """
 
 from __future__ import annotations
@@ -11,6 +11,8 @@ import math
 from dataclasses import dataclass, field, fields, replace
 from typing import Any
 
+from live_bt.dataclass_mapping import dataclass_from_mapping
+from live_bt.errors import ParameterError, UnknownParameterError
 from live_bt.geometry import Pose2D
 
 
@@ -142,17 +144,14 @@ def _check_number(where: str, key: str, v: Any, *, positive: bool = False, allow
 
 
 def _build(dc: type, data: Any, where: str):
-    """A frozen dataclass from a mapping: unknown keys -> KeyError, bad numbers -> ValueError."""
-    if data is None:
-        return dc()
-    if not isinstance(data, dict):
-        raise ValueError(f"sim parameter '{where}' must be a mapping, got {data!r}")
+    """A frozen dataclass from a mapping: unknown keys -> UnknownParameterError, bad numbers -> ValueError."""
+    try:
+        built = dataclass_from_mapping(dc, data, f"sim '{where}'", error=ParameterError)
+    except UnknownParameterError as exc:
+        raise exc.located(None, where) from None
     names = {f.name: f for f in fields(dc)}
-    unknown = sorted(set(data) - set(names))
-    if unknown:
-        raise KeyError(f"unknown sim parameter(s) {[f'{where}.{k}' for k in unknown]}; valid: {sorted(names)}")
     kwargs = {}
-    for k, v in data.items():
+    for k, v in (data or {}).items():
         default = names[k].default
         if isinstance(default, bool):
             if not isinstance(v, bool):
@@ -168,7 +167,7 @@ def _build(dc: type, data: Any, where: str):
     for k in ("p_max", "glare", "turn_factor", "full_visible"):
         if k in kwargs and kwargs[k] > 1:
             raise ValueError(f"sim parameter '{where}.{k}' must be a probability in [0, 1], got {kwargs[k]}")
-    return dc(**kwargs)
+    return replace(built, **kwargs)
 
 
 def parse_pose(value: Any, key: str) -> Pose2D:
@@ -176,9 +175,9 @@ def parse_pose(value: Any, key: str) -> Pose2D:
     if isinstance(value, Pose2D):
         return value
     if isinstance(value, dict):
-        unknown = sorted(set(value) - {"x", "y", "yaw", "yaw_deg"})
+        unknown = set(value) - {"x", "y", "yaw", "yaw_deg"}
         if unknown:
-            raise KeyError(f"unknown key(s) {unknown} in sim parameter '{key}'")
+            raise UnknownParameterError(unknown, {"x", "y", "yaw", "yaw_deg"}, f"sim '{key}'", key=key)
         yaw = math.radians(value["yaw_deg"]) if "yaw_deg" in value else value.get("yaw", 0.0)
         value = [value.get("x"), value.get("y"), yaw]
     if not isinstance(value, (list, tuple)) or len(value) not in (2, 3):
@@ -197,10 +196,10 @@ def split_params(params: dict[str, Any] | None, kind: str) -> tuple[SimRobotPara
     params = dict(params or {})
     world = {k: params.pop(k) for k in WORLD_KEYS if k in params}
     names = {f.name for f in fields(SimRobotParams)}
-    unknown = sorted(set(params) - names)
+    unknown = set(params) - names
     if unknown:
-        raise KeyError(f"unknown sim robot parameter(s) {unknown}; valid: {sorted(names | set(WORLD_KEYS))}")
-    kwargs: dict[str, Any] = dict(KIND_DEFAULTS.get(kind, KIND_DEFAULTS["hsr"]))
+        raise UnknownParameterError(unknown, names | set(WORLD_KEYS), "sim robot")
+    kwargs: dict[str, Any] = {}
     for k, v in params.items():
         if k in _NESTED:
             kwargs[k] = _build(_NESTED[k], v, k)
@@ -220,7 +219,8 @@ def split_params(params: dict[str, Any] | None, kind: str) -> tuple[SimRobotPara
             kwargs[k] = _check_number("", k, v, integer=True)
         else:
             kwargs[k] = _check_number("", k, v, positive=(k == "comms_timeout"))
-    return SimRobotParams(**kwargs), world
+    defaults = KIND_DEFAULTS.get(kind, KIND_DEFAULTS["hsr"])
+    return dataclass_from_mapping(SimRobotParams, kwargs, "sim robot", error=ParameterError, defaults=defaults), world
 
 
 def parse_world_params(data: dict[str, Any]) -> WorldParams:

@@ -50,7 +50,7 @@ def _advance(next_t: float, period: float, t: float) -> float:
 
 
 class SimRobot(RobotPlugin):
-    """One robot in the SimWorld. Built by ``live_bt_sim.plugin.create``."""
+    """One robot in the SimWorld. Built by ``live_bt_sim.plugin.SimRobotPlugin.create``."""
 
     def __init__(self, name: str, model: RobotModel, params: SimRobotParams, sim, start: Pose2D):
         self.name, self.model, self.params, self.sim = name, model, params, sim
