@@ -26,6 +26,7 @@ def main() -> int:
         return subprocess.call([str(ROOT / "scripts" / "private_net.sh"), sys.executable, __file__])
 
     from live_bt.clock import SimClock
+    from live_bt.executive.assembly import build_server, choose_run, local_search_map
     from live_bt.fov import camera_triangle, lidar_rectangle
     from live_bt.geometry import Pose2D
     from live_bt.robot import PoseEstimate
@@ -33,7 +34,6 @@ def main() -> int:
     from live_bt.ros2.remote_server import RemoteServer
     from live_bt.ros2.ros_node import RosNode
     from live_bt.ros2.server_node import ServerNode
-    from live_bt.ros2.team_setup import build_server, choose_run, local_search_map
 
     choice = choose_run("live_short", initial_condition=1, targets=0)
     server = build_server(choice, SimClock())

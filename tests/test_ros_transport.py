@@ -25,10 +25,10 @@ class Rig:
     def __init__(self, choice, template):
         import copy
 
+        from live_bt.executive.assembly import local_search_map
         from live_bt.ros2.remote_server import RemoteServer
         from live_bt.ros2.ros_node import RosNode
         from live_bt.ros2.server_node import ServerNode
-        from live_bt.ros2.team_setup import local_search_map
 
         self.choice = choice
         self.server = copy.deepcopy(template)    # planning takes seconds: done once per module
@@ -64,7 +64,7 @@ class Rig:
 @pytest.fixture(scope="module")
 def template():
     need_private_dds()
-    from live_bt.ros2.team_setup import build_server, choose_run
+    from live_bt.executive.assembly import build_server, choose_run
 
     choice = choose_run("live_short", initial_condition=1, targets=0)
     server = build_server(choice, SimClock())

@@ -44,10 +44,10 @@ class OverRos:
     """A ServerNode serves the SearchServer; each robot has its own RosNode and RemoteServer."""
 
     def __init__(self, template: SearchServer, choice):
+        from live_bt.executive.assembly import local_search_map
         from live_bt.ros2.remote_server import RemoteServer
         from live_bt.ros2.ros_node import RosNode
         from live_bt.ros2.server_node import ServerNode
-        from live_bt.ros2.team_setup import local_search_map
 
         self.srv = copy.deepcopy(template)
         self.sros = RosNode("port_server")
@@ -80,7 +80,7 @@ class OverRos:
 
 @pytest.fixture(scope="module")
 def template():
-    from live_bt.ros2.team_setup import build_server, choose_run
+    from live_bt.executive.assembly import build_server, choose_run
 
     choice = choose_run("live_short", initial_condition=1, targets=0)
     server = build_server(choice, SimClock())
