@@ -13,8 +13,9 @@ planner, oracle, baseline.
 
 from .baseline import baseline_plan
 from .oracle import oracle_plan
-from .planner import SETTINGS, PlannerOptions, plan_coverage, replan_coverage
+from .planner import PlannerOptions, plan_coverage, replan_coverage
 from .routing import RoutingOptions
+from .settings import SETTINGS
 from .team import RobotPlan, RobotSpec, TeamPlan
 
 __all__ = ["SETTINGS", "PlannerOptions", "RobotPlan", "RobotSpec", "RoutingOptions", "TeamPlan",

@@ -16,8 +16,8 @@ from scipy.optimize import linear_sum_assignment
 
 from ..errors import InputError
 from .evaluate import team_plan
-from .planner import SETTINGS
 from .problem import assemble_plan, build_problem, leg_tables
+from .settings import SETTINGS
 from .team import RobotSpec, TeamPlan
 
 

@@ -27,10 +27,9 @@ from .problem import Problem, assemble_plan, build_problem, leg_tables
 from .prune import prune_lidar_routes
 from .routing import RoutingOptions, solve_min_makespan
 from .set_cover import greedy_set_cover
+from .settings import SETTINGS
 from .team import RobotSpec, TeamPlan
 from .viewpoints import camera_sets, lidar_sets, sample_positions
-
-SETTINGS = ("lidar_cpp", "visual_cpp")
 
 
 @dataclass
@@ -167,4 +166,4 @@ def _route_and_assemble(prob: Problem, cells: np.ndarray, headings: list, routin
     return plans, notes
 
 
-__all__ = ["PlannerOptions", "plan_coverage", "replan_coverage", "SETTINGS"]
+__all__ = ["PlannerOptions", "plan_coverage", "replan_coverage"]

@@ -20,9 +20,10 @@ from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any
 
+from ..coverage.settings import SETTINGS as PLANNER_SETTINGS
 from ..results.atomic import is_complete, mark_complete, write_json, write_text
 
-SETTINGS = ("lidar_cpp", "visual_cpp", "live", "live_realloc")
+SETTINGS = (*PLANNER_SETTINGS, "live", "live_realloc")  # the paper's two baselines, LIVE, LIVE with reallocation
 RESULT_FILE = "result.json"
 BASE_COLUMNS = ["setting", "initial_condition", "target_set", "seed", "success", "failure_mode",
                 "path_length_total"]

@@ -10,10 +10,9 @@ import math
 from dataclasses import MISSING, fields
 from typing import Any
 
+from ..coverage.settings import SETTINGS
 from ..robot import CameraModel, LidarModel, RobotModel
 from .fields import Param, mapping_schema, param_schema
-
-SETTINGS = ("lidar_cpp", "visual_cpp")
 
 TOP: dict[str, Param] = {
     "name": Param("str", None, "mission name (defaults to the file name; not inherited through include)"),

@@ -21,7 +21,7 @@ from typing import Any
 import numpy as np
 
 from ..clock import Clock
-from ..coverage import plan_coverage, replan_coverage
+from ..coverage import SETTINGS, plan_coverage, replan_coverage
 from ..detection import Detection
 from ..errors import InputError
 from ..fov import FoV
@@ -32,8 +32,6 @@ from ..robot import FailureReason, PoseEstimate
 from .region_registry import RegionRegistry, RegistryParams, TeamRegion
 from .search_map import SearchMap, SearchMapParams
 from .viewpoints import priority_waypoint
-
-SETTINGS = ("lidar_cpp", "visual_cpp")
 
 
 @dataclass
