@@ -13,6 +13,7 @@ import numpy as np
 from scipy import ndimage
 
 from ..errors import InputError
+from ..maps.grid_frame import GridFrame
 
 MAX_CELLS = 160_000  # planning grids are pooled until they are at most this big (keeps plan time low)
 
@@ -33,23 +34,21 @@ class PlanningGrid:
     def shape(self) -> tuple[int, int]:
         return self.free.shape
 
+    @property
+    def frame(self) -> GridFrame:
+        """Cell <-> world geometry of this grid."""
+        return GridFrame(self.origin, self.resolution, self.shape)
+
     def world_to_cell(self, xy) -> tuple[np.ndarray, np.ndarray]:
         """(rows, cols) of world points (N, 2); may be out of bounds."""
-        xy = np.asarray(xy, dtype=float).reshape(-1, 2)
-        cols = np.floor((xy[:, 0] - self.origin[0]) / self.resolution).astype(np.int64)
-        rows = np.floor((xy[:, 1] - self.origin[1]) / self.resolution).astype(np.int64)
-        return rows, cols
+        return self.frame.world_to_cell(np.asarray(xy, dtype=float).reshape(-1, 2))
 
     def cell_to_world(self, rows, cols) -> np.ndarray:
         """World centres (N, 2) of cells."""
-        rows, cols = np.asarray(rows, dtype=float), np.asarray(cols, dtype=float)
-        return np.stack([self.origin[0] + (cols + 0.5) * self.resolution,
-                         self.origin[1] + (rows + 0.5) * self.resolution], axis=-1).reshape(-1, 2)
+        return self.frame.cell_to_world(rows, cols).reshape(-1, 2)
 
     def in_bounds(self, rows, cols) -> np.ndarray:
-        h, w = self.shape
-        rows, cols = np.asarray(rows), np.asarray(cols)
-        return (rows >= 0) & (rows < h) & (cols >= 0) & (cols < w)
+        return self.frame.in_bounds(rows, cols)
 
     def inflated_free(self, radius: float) -> np.ndarray:
         """Cells where a robot centre may be: at least ``radius`` from the edge of every blocked cell (the

@@ -16,6 +16,7 @@ from scipy import ndimage
 
 from ..errors import InputError
 from ..geometry import Pose2D
+from ..maps.grid_frame import GridFrame
 from .geodesic import GeodesicGraph
 from .grid import PlanningGrid, planning_grid
 from .team import RobotPlan, RobotSpec, validate_team
@@ -114,8 +115,8 @@ def _start_node(grid, fine: np.ndarray, pg: PlanningGrid, g: GeodesicGraph, robo
                 snap: float = 0.0, notes: list[str] | None = None) -> int:
     where = f"team[{robot.name!r}]"
     x, y = robot.start.x, robot.start.y
-    ox, oy = pg.origin
-    fr, fc = int(math.floor((y - oy) / grid.resolution)), int(math.floor((x - ox) / grid.resolution))
+    fine_rows, fine_cols = GridFrame(pg.origin, float(grid.resolution), fine.shape).world_to_cell(np.array([x, y]))
+    fr, fc = int(fine_rows), int(fine_cols)
     if not (0 <= fr < fine.shape[0] and 0 <= fc < fine.shape[1]):
         raise InputError(f"start pose ({x:.2f}, {y:.2f}) is outside the map", where, "start")
     if (fine[fr, fc] >= 50 or fine[fr, fc] < 0) and snap <= 0:

@@ -82,16 +82,15 @@ def footprint_cells(pg: PlanningGrid, fov: FoV) -> np.ndarray:
 def footprints(pg: PlanningGrid, fovs: list[FoV]) -> list[np.ndarray]:
     """footprint_cells for many FoVs at once (one kernel call per polygon size)."""
     out: list[np.ndarray] = [np.zeros(0, dtype=np.int32)] * len(fovs)
-    res = pg.resolution
+    frame = pg.frame
     by_k: dict[int, list[int]] = {}
     for i, f in enumerate(fovs):
-        rows, cols = pg.world_to_cell(np.array([f.origin]))
-        if pg.in_bounds(rows, cols)[0]:
+        rows, cols = frame.world_to_cell(np.array([f.origin], dtype=float))
+        if frame.in_bounds(rows, cols)[0]:
             by_k.setdefault(len(f.polygon), []).append(i)
     for idx in by_k.values():
-        sensors = np.array([[(fovs[i].origin[1] - pg.origin[1]) / res, (fovs[i].origin[0] - pg.origin[0]) / res]
-                            for i in idx])
-        polys = np.stack([(_ccw(fovs[i].polygon) - np.array(pg.origin)) / res for i in idx])
+        sensors = frame.to_cell_units(np.array([fovs[i].origin for i in idx], dtype=float))[:, ::-1]  # (row, col)
+        polys = np.stack([frame.to_cell_units(_ccw(fovs[i].polygon)) for i in idx])
         for i, cells in zip(idx, polygon_cells(pg.blocked, sensors, polys)):
             out[i] = cells
     return out

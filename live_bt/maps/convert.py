@@ -81,8 +81,8 @@ def burn_segments(grid: OccupancyGrid, segments, value: int = OCCUPIED) -> Occup
     seg = _as_segments(segments)
     if not len(seg):
         return grid
-    res = grid.resolution
-    cells = _traversal_cells(grid._to_local(seg[:, 0:2]) / res, grid._to_local(seg[:, 2:4]) / res)
+    frame = grid.frame
+    cells = _traversal_cells(frame.to_cell_units(seg[:, 0:2]), frame.to_cell_units(seg[:, 2:4]))
     ok = (cells[:, 0] >= 0) & (cells[:, 0] < grid.width) & (cells[:, 1] >= 0) & (cells[:, 1] < grid.height)
     grid.data[cells[ok, 1], cells[ok, 0]] = value
     return grid
@@ -246,5 +246,5 @@ def extract_segments(grid: OccupancyGrid, tolerance: float = 0.5, threshold: int
         return VectorMap(np.zeros((0, 4)), name)
     seg = np.concatenate(out)
     seg = seg[np.hypot(seg[:, 2] - seg[:, 0], seg[:, 3] - seg[:, 1]) > 1e-9] * grid.resolution
-    world = np.hstack([grid._to_world(seg[:, :2]), grid._to_world(seg[:, 2:])])
+    world = np.hstack([grid.frame.to_world(seg[:, :2]), grid.frame.to_world(seg[:, 2:])])
     return VectorMap(world, name)

@@ -4,8 +4,8 @@ Robots, the waypoint manager and the planners all ask the same questions of the 
 robot of this radius stand here, what is a short collision-free path, how far is every cell by
 path. The inflated grid answers them; the search kernels are compiled with numba.
 
-Grid convention (docs/architecture.md): ``data[row, col]``, row <-> y, col <-> x, cell (r, c) centre
-= origin + ((c + 0.5) res, (r + 0.5) res). The grid origin is taken as axis aligned (yaw 0).
+Cells lie in the world as live_bt.maps.grid_frame.GridFrame says (row <-> y, col <-> x); the grid
+origin is taken as axis aligned (yaw 0).
 """
 
 from __future__ import annotations
@@ -15,6 +15,8 @@ import math
 import numba as nb
 import numpy as np
 from scipy import ndimage
+
+from .grid_frame import GridFrame
 
 _SQRT2 = math.sqrt(2.0)
 # 8-connected moves (dr, dc) and their lengths in cells
@@ -53,6 +55,7 @@ class NavGrid:
         self.origin_xy = (float(origin.x), float(origin.y))
         blocked = data != 0
         self.height, self.width = data.shape
+        self.frame = GridFrame(self.origin_xy, self.resolution, data.shape)
         if blocked.any():
             edt = ndimage.distance_transform_edt(~blocked)
             self.clearance = edt * self.resolution - 0.5 * self.resolution
@@ -83,21 +86,14 @@ class NavGrid:
     # ----- coordinates -----
     def world_to_cell(self, xy) -> tuple[np.ndarray, np.ndarray]:
         """(rows, cols) of the cells holding the (N, 2) or (2,) points; may lie outside the grid."""
-        p = np.asarray(xy, dtype=float).reshape(-1, 2)
-        cols = np.floor((p[:, 0] - self.origin_xy[0]) / self.resolution).astype(np.int64)
-        rows = np.floor((p[:, 1] - self.origin_xy[1]) / self.resolution).astype(np.int64)
-        return rows, cols
+        return self.frame.world_to_cell(np.asarray(xy, dtype=float).reshape(-1, 2))
 
     def cell_to_world(self, rows, cols) -> np.ndarray:
         """(N, 2) centres of cells."""
-        rows = np.asarray(rows, dtype=float)
-        cols = np.asarray(cols, dtype=float)
-        return np.column_stack([self.origin_xy[0] + (cols + 0.5) * self.resolution,
-                                self.origin_xy[1] + (rows + 0.5) * self.resolution])
+        return self.frame.cell_to_world(rows, cols).reshape(-1, 2)
 
     def in_bounds(self, rows, cols) -> np.ndarray:
-        rows, cols = np.asarray(rows), np.asarray(cols)
-        return (rows >= 0) & (rows < self.height) & (cols >= 0) & (cols < self.width)
+        return self.frame.in_bounds(rows, cols)
 
     def is_free(self, xy):
         """True where a robot centred at the point is clear of the inflated map; a bool for one point."""

@@ -1,8 +1,8 @@
 """Occupancy grids (as nav_msgs/OccupancyGrid) and the ROS map_server YAML + PGM (or PNG) format, read and write.
 
 Grid convention: ``data[row, col]`` int8, -1 unknown, 0 free, 100 occupied (scale/raw maps may hold
-values in between); row <-> y, col <-> x, row 0 at the origin; cell (r, c) has its centre at
-``origin * ((c + 0.5) res, (r + 0.5) res)`` (the origin pose may carry a yaw, as map_server's does).
+values in between); cells lie in the world as live_bt.maps.grid_frame.GridFrame says (row <-> y, col <-> x;
+the origin pose may carry a yaw, as map_server's does).
 
 The map_server image is stored top row first, so image row i is grid row H - 1 - i. Pixel to cell
 follows Nav2's map_io: shade = value / maxval, occ = shade if negate else 1 - shade; trinary: occ >
@@ -21,6 +21,7 @@ import yaml
 
 from ..errors import MapFormatError, SourceLocation
 from ..geometry import Pose2D
+from .grid_frame import GridFrame
 
 UNKNOWN, FREE, OCCUPIED = -1, 0, 100
 MODES = ("trinary", "scale", "raw")
@@ -80,40 +81,25 @@ class OccupancyGrid:
         return self.data < 0
 
     # --- frames ----------------------------------------------------------------------------------
-    def _to_local(self, xy: np.ndarray) -> np.ndarray:
+    @property
+    def frame(self) -> GridFrame:
+        """Cell <-> world geometry of this grid (follows ``origin``, ``resolution`` and the data's shape)."""
         o = self.origin
-        d = np.asarray(xy, dtype=float) - np.array([o.x, o.y])
-        if o.yaw == 0.0:
-            return d
-        c, s = math.cos(o.yaw), math.sin(o.yaw)
-        return np.stack([c * d[..., 0] + s * d[..., 1], -s * d[..., 0] + c * d[..., 1]], axis=-1)
-
-    def _to_world(self, local: np.ndarray) -> np.ndarray:
-        o = self.origin
-        if o.yaw == 0.0:
-            return local + np.array([o.x, o.y])
-        c, s = math.cos(o.yaw), math.sin(o.yaw)
-        return np.stack([o.x + c * local[..., 0] - s * local[..., 1], o.y + s * local[..., 0] + c * local[..., 1]],
-                        axis=-1)
+        return GridFrame((o.x, o.y), self.resolution, self.shape, o.yaw)
 
     def world_to_cell(self, xy) -> tuple:
         """(rows, cols) int64 of world points ``xy`` (..., 2); ints for one point. Not bounds-checked."""
         xy = np.asarray(xy, dtype=float)
         if xy.shape[-1:] != (2,):
             raise ValueError(f"world_to_cell expects points (..., 2), got shape {xy.shape}")
-        local = self._to_local(xy) / self.resolution
-        cols = np.floor(local[..., 0]).astype(np.int64)
-        rows = np.floor(local[..., 1]).astype(np.int64)
+        rows, cols = self.frame.world_to_cell(xy)
         if xy.ndim == 1:
             return int(rows), int(cols)
         return rows, cols
 
     def cell_to_world(self, rows, cols) -> np.ndarray:
         """World xy (..., 2) of the centres of cells (rows, cols)."""
-        rows = np.asarray(rows, dtype=float)
-        cols = np.asarray(cols, dtype=float)
-        local = np.stack([(cols + 0.5) * self.resolution, (rows + 0.5) * self.resolution], axis=-1)
-        return self._to_world(local)
+        return self.frame.cell_to_world(rows, cols)
 
     def cell_centers(self) -> np.ndarray:
         """(H, W, 2) world xy of every cell centre: ``cell_centers()[r, c] == cell_to_world(r, c)``."""
@@ -128,8 +114,7 @@ class OccupancyGrid:
             rows, cols = args
         else:
             raise TypeError("in_bounds(rows, cols) or in_bounds(xy)")
-        rows, cols = np.asarray(rows), np.asarray(cols)
-        ok = (rows >= 0) & (rows < self.height) & (cols >= 0) & (cols < self.width)
+        ok = self.frame.in_bounds(rows, cols)
         return bool(ok) if ok.ndim == 0 else ok
 
     def value_at(self, xy) -> np.ndarray:
@@ -143,7 +128,7 @@ class OccupancyGrid:
     def bounds(self) -> tuple[float, float, float, float]:
         """World (xmin, ymin, xmax, ymax) of the grid's footprint (its four corners)."""
         w, h = self.width * self.resolution, self.height * self.resolution
-        corners = self._to_world(np.array([[0.0, 0.0], [w, 0.0], [0.0, h], [w, h]]))
+        corners = self.frame.to_world(np.array([[0.0, 0.0], [w, 0.0], [0.0, h], [w, h]]))
         return (float(corners[:, 0].min()), float(corners[:, 1].min()),
                 float(corners[:, 0].max()), float(corners[:, 1].max()))
 

@@ -23,6 +23,7 @@ from numba import njit
 
 from ..errors import InputError
 from ..fov import FoV
+from ..maps.grid_frame import GridFrame
 
 # number of diamond-angle bins of the visibility polygon (about 0.1 deg each: 2.5 cm at 15 m)
 _N_BINS = 4096
@@ -96,6 +97,7 @@ class SearchMap:
             raise InputError("a rotated grid origin is not supported (yaw must be 0)", key="origin")
         self.origin = (float(static.origin.x), float(static.origin.y))
         self.shape = data.shape
+        self.frame = GridFrame(self.origin, self.resolution, self.shape)
         self.static = data >= 50
         self.prob = np.full(self.shape, self.params.prior, dtype=np.float64)
         self.prob[self.static] = 1.0
@@ -142,11 +144,9 @@ class SearchMap:
 
     def _fov_box(self, fov: FoV) -> tuple[int, int, int, int] | None:
         xmin, ymin, xmax, ymax = fov.bounds()
-        res, (gx, gy) = self.resolution, self.origin
-        c0 = max(0, int(math.floor((xmin - gx) / res)))
-        c1 = min(self.shape[1], int(math.floor((xmax - gx) / res)) + 1)
-        r0 = max(0, int(math.floor((ymin - gy) / res)))
-        r1 = min(self.shape[0], int(math.floor((ymax - gy) / res)) + 1)
+        (rlo, rhi), (clo, chi) = self.frame.world_to_cell(np.array([[xmin, ymin], [xmax, ymax]], dtype=float))
+        c0, c1 = max(0, int(clo)), min(self.shape[1], int(chi) + 1)
+        r0, r1 = max(0, int(rlo)), min(self.shape[0], int(rhi) + 1)
         if r0 >= r1 or c0 >= c1:
             return None
         return r0, r1, c0, c1
@@ -161,12 +161,8 @@ class SearchMap:
 
     # ------------------------------------------------------------------ queries
     def world_to_cell(self, xy: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """(rows, cols, in_bounds) of (N, 2) world points."""
-        xy = np.asarray(xy, dtype=float).reshape(-1, 2)
-        cols = np.floor((xy[:, 0] - self.origin[0]) / self.resolution).astype(np.int64)
-        rows = np.floor((xy[:, 1] - self.origin[1]) / self.resolution).astype(np.int64)
-        ok = (rows >= 0) & (rows < self.shape[0]) & (cols >= 0) & (cols < self.shape[1])
-        return np.clip(rows, 0, self.shape[0] - 1), np.clip(cols, 0, self.shape[1] - 1), ok
+        """(rows, cols, in_bounds) of (N, 2) world points, rows and cols clipped onto the grid."""
+        return self.frame.clipped_cells(xy)
 
     def camera_seen_at(self, xy: np.ndarray) -> np.ndarray:
         """Whether each (N, 2) world point lies in a camera-seen cell (False outside the grid).

@@ -20,6 +20,7 @@ from scipy.sparse.csgraph import dijkstra
 
 from ..errors import InputError
 from ..geometry import Pose2D
+from ..maps.grid_frame import GridFrame
 
 
 @dataclass
@@ -192,12 +193,8 @@ def _grid_geometry(navgrid) -> tuple[np.ndarray, float, tuple[float, float]]:
 
 
 def _cells(navgrid, xy: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    free, res, (ox, oy) = _grid_geometry(navgrid)
-    xy = np.asarray(xy, dtype=float).reshape(-1, 2)
-    cols = np.floor((xy[:, 0] - ox) / res).astype(np.int64)
-    rows = np.floor((xy[:, 1] - oy) / res).astype(np.int64)
-    ok = (rows >= 0) & (rows < free.shape[0]) & (cols >= 0) & (cols < free.shape[1])
-    return np.clip(rows, 0, free.shape[0] - 1), np.clip(cols, 0, free.shape[1] - 1), ok
+    free, res, origin = _grid_geometry(navgrid)
+    return GridFrame(origin, res, free.shape).clipped_cells(xy)
 
 
 def _is_free(navgrid, xy: np.ndarray) -> np.ndarray:
