@@ -16,7 +16,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from .clock import Clock
-from .dataclass_mapping import check_fields
+from .dataclass_mapping import dataclass_from_mapping
 from .detection import Detection
 from .geometry import Pose2D
 from .scan import LaserScan
@@ -162,23 +162,11 @@ class RobotModel:
 
     @classmethod
     def from_dict(cls, data: dict[str, Any]) -> RobotModel:
-        """Build from a YAML mapping; unknown keys raise KeyError naming them (nothing silently ignored)."""
-        data = dict(data or {})
-        lidar = _dataclass_from(LidarModel, data.pop("lidar", {}) or {}, "lidar")
-        camera = _dataclass_from(CameraModel, data.pop("camera", {}) or {}, "camera")
-        base = _dataclass_from(cls, data, "model", extra={"lidar": lidar, "camera": camera})
-        return base
+        """Build from a YAML mapping; unknown keys raise KeyError naming them (nothing silently ignored).
 
-
-def _dataclass_from(dc: type, data: dict[str, Any], where: str, extra: dict[str, Any] | None = None):
-    check_fields(dc, data, where)  # KeyError naming the unknown keys
-    kwargs = dict(data)
-    for k in ("fov", "hfov"):
-        # angles are written in degrees in YAML (fov_deg is friendlier, but one spelling keeps it simple)
-        if k in kwargs and kwargs[k] > 2 * math.pi + 1e-9:
-            kwargs[k] = math.radians(kwargs[k])
-    kwargs.update(extra or {})
-    return dc(**kwargs)
+        Sensor angles (``lidar.fov``, ``camera.hfov``) above 2 pi are read as degrees."""
+        return dataclass_from_mapping(cls, data, "robot model", nested={"lidar": LidarModel, "camera": CameraModel},
+                                      degrees=("fov", "hfov"))
 
 
 @dataclass(frozen=True)

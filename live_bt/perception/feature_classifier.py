@@ -23,13 +23,14 @@ from __future__ import annotations
 
 import math
 from collections import deque
-from dataclasses import dataclass, fields
+from dataclasses import Field, dataclass
 from typing import Any
 
 import numpy as np
 from numba import njit
 from scipy.spatial import cKDTree
 
+from ..dataclass_mapping import dataclass_from_mapping
 from ..errors import InputError
 from ..geometry import Pose2D
 from ..maps import raycast
@@ -118,26 +119,26 @@ class ClassifierParams:
 
     @classmethod
     def from_dict(cls, data: dict[str, Any] | None, where: str | None = None) -> ClassifierParams:
-        """Build from a YAML mapping; unknown keys raise InputError naming them (and ``where``)."""
-        data = dict(data or {})
-        names = {f.name for f in fields(cls)}
-        aliases = {"ltf_max_distance": "ltf_threshold", "stf_max_distance": "stf_threshold"}
-        for key in sorted(set(data) - names - set(aliases)):
-            raise InputError(f"unknown classifier parameter; valid: {sorted(names | set(aliases))}", where, key)
-        for alias, target in aliases.items():
-            if alias in data:
-                if target in data:
-                    raise InputError(f"give either {alias} or {target}, not both", where, alias)
-                d = float(data.pop(alias))
-                if not d > 0:
-                    raise InputError(f"must be > 0, got {d}", where, alias)
-                data[target] = threshold_for_distance(d, float(data.get("sigma_s", _SIGMA_S)))
-        try:
-            return cls(**{k: (v if k in _NOT_FLOAT else float(v)) for k, v in data.items()})
-        except InputError as e:
-            raise InputError(e.message, where, e.key) from None
-        except (TypeError, ValueError) as e:
-            raise InputError(f"bad value: {e}", where) from None
+        """Build from a YAML mapping; unknown keys raise InputError naming them (and ``where``).
+
+        ``ltf_max_distance`` / ``stf_max_distance`` (m) may stand for the thresholds they imply."""
+        return dataclass_from_mapping(cls, data, "classifier", error=InputError, where=where,
+                                      aliases={"ltf_max_distance": ("ltf_threshold", _threshold_from_distance),
+                                               "stf_max_distance": ("stf_threshold", _threshold_from_distance)},
+                                      convert=_as_float)
+
+
+def _threshold_from_distance(distance: Any, data: dict[str, Any]) -> float:
+    """The threshold whose LTF / STF distance is ``distance`` under the mapping's sigma_s."""
+    d = float(distance)
+    if not d > 0:
+        raise ValueError(f"must be > 0, got {d}")
+    return threshold_for_distance(d, float(data.get("sigma_s", _SIGMA_S)))
+
+
+def _as_float(key: str, value: Any, f: Field) -> Any:
+    """Numbers are floats, except the counts and switches of _NOT_FLOAT."""
+    return value if f.name in _NOT_FLOAT else float(value)
 
 
 @dataclass

@@ -23,13 +23,14 @@ import enum
 import math
 from collections import deque
 from collections.abc import Callable, Iterable
-from dataclasses import dataclass, field, fields
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
 from numba import njit
 from scipy.spatial import cKDTree
 
+from ..dataclass_mapping import dataclass_from_mapping
 from ..errors import InputError
 from .feature_classifier import LTF, STF, Classification
 
@@ -109,14 +110,7 @@ class RegionParams:
     @classmethod
     def from_dict(cls, data: dict[str, Any] | None, where: str | None = None) -> RegionParams:
         """Build from a YAML mapping; unknown keys raise InputError naming them (and ``where``)."""
-        data = dict(data or {})
-        names = {f.name for f in fields(cls)}
-        for key in sorted(set(data) - names):
-            raise InputError(f"unknown inspection region parameter; valid: {sorted(names)}", where, key)
-        try:
-            return cls(**data)
-        except InputError as e:
-            raise InputError(e.message, where, e.key) from None
+        return dataclass_from_mapping(cls, data, "inspection region", error=InputError, where=where)
 
 
 CameraSeenFn = Callable[[np.ndarray], np.ndarray]

@@ -15,12 +15,13 @@ Only the FoV's bounding box is touched.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, fields
+from dataclasses import Field, dataclass
 from typing import Any
 
 import numpy as np
 from numba import njit
 
+from ..dataclass_mapping import dataclass_from_mapping
 from ..errors import InputError
 from ..fov import FoV
 from ..maps.grid_frame import GridFrame
@@ -66,19 +67,13 @@ class SearchMapParams:
     @classmethod
     def from_dict(cls, data: dict[str, Any] | None, where: str | None = None) -> SearchMapParams:
         """Build from a YAML mapping; an unknown key raises InputError naming it (and ``where``)."""
-        data = dict(data or {})
-        names = {f.name for f in fields(cls)}
-        for key in sorted(set(data) - names):
-            raise InputError(f"unknown search map parameter; valid: {sorted(names)}", where, key)
-        for kind in ("lidar", "camera"):
-            if kind in data and not isinstance(data[kind], SensorModel):
-                sub = dict(data[kind] or {})
-                known = {f.name for f in fields(SensorModel)}
-                for key in sorted(set(sub) - known):
-                    raise InputError(f"unknown sensor model parameter; valid: {sorted(known)}", where,
-                                     f"{kind}.{key}")
-                data[kind] = SensorModel(**{k: float(v) for k, v in sub.items()})
-        return cls(**data)
+        return dataclass_from_mapping(cls, data, "search map", error=InputError, where=where,
+                                      nested={"lidar": SensorModel, "camera": SensorModel}, convert=_probability)
+
+
+def _probability(key: str, value: Any, f: Field) -> Any:
+    """Sensor-model probabilities are floats (YAML may write 1 or 0)."""
+    return float(value) if f.name in ("p_detect", "p_false_alarm") else value
 
 
 class SearchMap:

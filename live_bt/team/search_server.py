@@ -22,6 +22,7 @@ import numpy as np
 
 from ..clock import Clock
 from ..coverage import SETTINGS, plan_coverage, replan_coverage
+from ..dataclass_mapping import dataclass_from_mapping
 from ..detection import Detection
 from ..errors import InputError
 from ..fov import FoV
@@ -72,11 +73,7 @@ class ServerConfig:
     @classmethod
     def from_dict(cls, data: dict[str, Any]) -> ServerConfig:
         """Build from a mapping; unknown keys raise InputError naming them."""
-        names = set(cls.__dataclass_fields__)
-        unknown = sorted(set(data) - names)
-        if unknown:
-            raise InputError(f"unknown server parameter(s) {unknown}; valid: {sorted(names)}", key=unknown[0])
-        return cls(**data)
+        return dataclass_from_mapping(cls, data, "server", error=InputError)
 
 
 @dataclass(frozen=True)

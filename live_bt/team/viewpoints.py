@@ -18,6 +18,7 @@ import numpy as np
 from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import dijkstra
 
+from ..dataclass_mapping import dataclass_from_mapping
 from ..errors import InputError
 from ..geometry import Pose2D
 from ..maps.grid_frame import GridFrame
@@ -50,14 +51,7 @@ class ViewpointParams:
     @classmethod
     def from_dict(cls, data: dict[str, Any] | None, where: str | None = None) -> ViewpointParams:
         """Build from a YAML mapping; unknown keys raise InputError naming them (and ``where``)."""
-        data = dict(data or {})
-        known = set(cls.__dataclass_fields__)
-        for key in sorted(set(data) - known):
-            raise InputError(f"unknown viewpoint parameter; valid: {sorted(known)}", where, key)
-        try:
-            return cls(**data)
-        except InputError as e:
-            raise InputError(e.message, where, e.key) from None
+        return dataclass_from_mapping(cls, data, "viewpoint", error=InputError, where=where)
 
 
 @dataclass

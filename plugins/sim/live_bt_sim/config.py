@@ -8,9 +8,10 @@ setting: the same world and robots serve Lidar CPP, Visual CPP and LIVE alike.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field, fields, replace
+from dataclasses import Field, dataclass, field, replace
 from typing import Any
 
+from live_bt.dataclass_mapping import dataclass_from_mapping
 from live_bt.geometry import Pose2D
 
 
@@ -128,6 +129,14 @@ _NESTED = {"drift": DriftParams, "detector": DetectorParams, "follower": Followe
            "safety": SafetyParams, "nav": NavParams}
 
 
+# numbers that may be 0 (every other number must be > 0); correction_tau may also be inf
+_MAY_BE_ZERO = frozenset({"glare", "turn_factor", "inflation_margin", "soft_margin", "soft_weight", "goal_timeout",
+                          "pos_noise", "pos_noise_per_m", "xy_per_sqrt_m", "yaw_per_sqrt_m", "yaw_per_sqrt_rad",
+                          "core_half_width", "side_margin", "map_match", "fall_hazard_per_m", "freeze_at",
+                          "initial_condition"})
+_PROBABILITIES = frozenset({"p_max", "glare", "turn_factor", "full_visible"})
+
+
 def _check_number(where: str, key: str, v: Any, *, positive: bool = False, allow_inf: bool = False,
                   integer: bool = False) -> float:
     if isinstance(v, bool) or not isinstance(v, (int, float)):
@@ -141,34 +150,26 @@ def _check_number(where: str, key: str, v: Any, *, positive: bool = False, allow
     return int(v) if integer else float(v)
 
 
-def _build(dc: type, data: Any, where: str):
-    """A frozen dataclass from a mapping: unknown keys -> KeyError, bad numbers -> ValueError."""
-    if data is None:
-        return dc()
-    if not isinstance(data, dict):
-        raise ValueError(f"sim parameter '{where}' must be a mapping, got {data!r}")
-    names = {f.name: f for f in fields(dc)}
-    unknown = sorted(set(data) - set(names))
-    if unknown:
-        raise KeyError(f"unknown sim parameter(s) {[f'{where}.{k}' for k in unknown]}; valid: {sorted(names)}")
-    kwargs = {}
-    for k, v in data.items():
-        default = names[k].default
-        if isinstance(default, bool):
-            if not isinstance(v, bool):
-                raise ValueError(f"sim parameter '{where}.{k}' must be true or false, got {v!r}")
-            kwargs[k] = v
-        else:
-            positive = k not in ("glare", "turn_factor", "inflation_margin", "soft_margin", "soft_weight",
-                                 "goal_timeout", "pos_noise", "pos_noise_per_m", "xy_per_sqrt_m",
-                                 "yaw_per_sqrt_m", "yaw_per_sqrt_rad", "core_half_width", "side_margin",
-                                 "map_match")
-            kwargs[k] = _check_number(f"{where}.", k, v, positive=positive, allow_inf=(k == "correction_tau"),
-                                      integer=isinstance(default, int))
-    for k in ("p_max", "glare", "turn_factor", "full_visible"):
-        if k in kwargs and kwargs[k] > 1:
-            raise ValueError(f"sim parameter '{where}.{k}' must be a probability in [0, 1], got {kwargs[k]}")
-    return dc(**kwargs)
+def _sim_value(key: str, v: Any, f: Field) -> Any:
+    """One checked sim parameter (``key`` dotted, e.g. ``drift.correction_tau``): its type follows the default."""
+    name = f.name
+    if name == "start":
+        return None if v is None else parse_pose(v, key)
+    if name == "carrot":
+        if not isinstance(v, dict):
+            raise ValueError(f"sim parameter '{key}' must be a mapping, got {v!r}")
+        return dict(v)
+    if isinstance(f.default, bool):
+        if not isinstance(v, bool):
+            raise ValueError(f"sim parameter '{key}' must be true or false, got {v!r}")
+        return v
+    if f.default is None and v is None:
+        return None
+    out = _check_number("", key, v, positive=name not in _MAY_BE_ZERO, allow_inf=(name == "correction_tau"),
+                        integer=isinstance(f.default, int))
+    if name in _PROBABILITIES and out > 1:
+        raise ValueError(f"sim parameter '{key}' must be a probability in [0, 1], got {out}")
+    return out
 
 
 def parse_pose(value: Any, key: str) -> Pose2D:
@@ -196,31 +197,9 @@ def split_params(params: dict[str, Any] | None, kind: str) -> tuple[SimRobotPara
     """Validate a robot's params: (its SimRobotParams, the world-level keys it gave)."""
     params = dict(params or {})
     world = {k: params.pop(k) for k in WORLD_KEYS if k in params}
-    names = {f.name for f in fields(SimRobotParams)}
-    unknown = sorted(set(params) - names)
-    if unknown:
-        raise KeyError(f"unknown sim robot parameter(s) {unknown}; valid: {sorted(names | set(WORLD_KEYS))}")
-    kwargs: dict[str, Any] = dict(KIND_DEFAULTS.get(kind, KIND_DEFAULTS["hsr"]))
-    for k, v in params.items():
-        if k in _NESTED:
-            kwargs[k] = _build(_NESTED[k], v, k)
-        elif k == "start":
-            kwargs[k] = None if v is None else parse_pose(v, "start")
-        elif k == "freeze_at":
-            kwargs[k] = None if v is None else _check_number("", k, v)
-        elif k == "estop_on_contact":
-            if not isinstance(v, bool):
-                raise ValueError(f"sim parameter 'estop_on_contact' must be true or false, got {v!r}")
-            kwargs[k] = v
-        elif k == "carrot":
-            if not isinstance(v, dict):
-                raise ValueError(f"sim parameter 'carrot' must be a mapping, got {v!r}")
-            kwargs[k] = dict(v)
-        elif k == "initial_condition":
-            kwargs[k] = _check_number("", k, v, integer=True)
-        else:
-            kwargs[k] = _check_number("", k, v, positive=(k == "comms_timeout"))
-    return SimRobotParams(**kwargs), world
+    robot = dataclass_from_mapping(SimRobotParams, params, "sim robot", nested=_NESTED, convert=_sim_value,
+                                   defaults=KIND_DEFAULTS.get(kind, KIND_DEFAULTS["hsr"]), also_valid=WORLD_KEYS)
+    return robot, world
 
 
 def parse_world_params(data: dict[str, Any]) -> WorldParams:
