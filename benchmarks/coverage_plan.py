@@ -26,7 +26,7 @@ from live_bt.maps.navgrid import NavGrid
 from live_bt.maps.occupancy import load_ros_map
 from live_bt.maps.vectormap import load_vectormap
 from live_bt.robot import RobotModel
-from live_bt.world.world_file import load_world, shipped_world
+from live_bt.world.loader import load_world, shipped_world
 
 ROOT = Path(__file__).resolve().parents[1]
 DATA = ROOT / ".." / "shared" / "data"

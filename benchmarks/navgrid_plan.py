@@ -16,7 +16,7 @@ import time
 import numpy as np
 
 from live_bt.maps.navgrid import NavGrid
-from live_bt.world.world_file import load_world, shipped_world
+from live_bt.world.loader import load_world, shipped_world
 
 
 def main() -> None:

@@ -21,7 +21,7 @@ from live_bt.geometry import Pose2D
 from live_bt.maps.raycast import RayCaster
 from live_bt.robot import CameraModel, LidarModel
 from live_bt.team.search_map import SearchMap
-from live_bt.world.world_file import load_world, shipped_world
+from live_bt.world.loader import load_world, shipped_world
 
 
 def main() -> None:

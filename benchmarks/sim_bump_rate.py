@@ -19,7 +19,7 @@ from live_bt_sim.plugin import create
 from live_bt.clock import SimClock
 from live_bt.geometry import Pose2D
 from live_bt.robot import PluginContext
-from live_bt.world.world_file import load_world, shipped_world
+from live_bt.world.loader import load_world, shipped_world
 
 
 def trial(world, seed: int, length: float) -> tuple[bool, float, float]:

@@ -26,7 +26,7 @@ from live_bt_sim.plugin import create
 from live_bt.clock import SimClock
 from live_bt.geometry import Pose2D
 from live_bt.robot import PluginContext, RobotModel
-from live_bt.world.world_file import load_world, shipped_world
+from live_bt.world.loader import load_world, shipped_world
 
 TICK = 0.1
 TEAM = Path(__file__).resolve().parents[1] / "missions" / "common" / "apartment_team.yaml"

@@ -21,7 +21,7 @@ import numpy as np
 
 from live_bt.geometry import densify as _densify
 from live_bt.maps.visibility import VisibilityParams, lidar_sightings, location_visibility, visible_fraction
-from live_bt.world.world_file import load_world, shipped_world
+from live_bt.world.loader import load_world, shipped_world
 
 CAMERAS = {"a1": (math.radians(69.0), 0.5, 0.3), "hsr": (math.radians(58.0), 0.3, 0.25)}  # hfov, speed, radius
 

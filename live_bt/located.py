@@ -2,7 +2,8 @@
 
 yaml.SafeLoader composes the node graph; we build plain dicts/lists from it ourselves so each
 mapping and sequence remembers where its keys and items were written. No tags beyond the YAML core
-schema are constructed, so a mission file can never name Python code.
+schema are constructed, so a mission or world file can never name Python code; duplicate keys and
+merge keys are errors, and aliases may not expand past a bound.
 """
 
 from __future__ import annotations
@@ -13,6 +14,7 @@ from typing import Any
 import yaml
 
 from .errors import InputError, SourceLocation
+from .mission.problems import ValidationFailed
 
 SCALAR_TAGS = {f"tag:yaml.org,2002:{t}" for t in ("str", "int", "float", "bool", "null", "timestamp")}
 
@@ -87,7 +89,7 @@ class _Builder:
     def _build(self, node: yaml.Node, loc: SourceLocation) -> Any:
         if isinstance(node, yaml.CollectionNode) and node.tag not in COLLECTION_TAGS:
             self.errors.append(InputError(f"YAML tag '{node.tag}' is not allowed (no custom tags or code in "
-                                          "mission files)", loc))
+                                          "mission or world files)", loc))
             return None
         if isinstance(node, yaml.MappingNode):
             out = YMap(loc)
@@ -102,8 +104,8 @@ class _Builder:
                     self.errors.append(InputError("a mapping key must be a plain scalar", kloc))
                     continue
                 if key in out:
-                    self.errors.append(InputError(f"key written twice (first at line {out.key_loc[key].line})",
-                                                  kloc, str(key)))
+                    self.errors.append(InputError(f"duplicate key: written twice (first at line "
+                                                  f"{out.key_loc[key].line})", kloc, str(key)))
                     continue
                 out[key] = self.build(value_node)
                 out.key_loc[key] = kloc
@@ -117,7 +119,7 @@ class _Builder:
             return out
         if node.tag not in SCALAR_TAGS:
             self.errors.append(InputError(f"YAML tag '{node.tag}' is not allowed (no custom tags or code in "
-                                          "mission files)", loc))
+                                          "mission or world files)", loc))
             return None
         try:
             return self.constructor.construct_object(node, deep=True)
@@ -127,7 +129,7 @@ class _Builder:
 
 
 def load_located(path: str | Path, display: str | None = None) -> Any:
-    """Load one YAML file into YMap/YList/scalars; syntax errors become InputError with file:line:column."""
+    """Load one YAML file into YMap/YList/scalars (an empty file is an empty YMap); errors carry file:line:column."""
     path = Path(path)
     file = display or str(path)
     try:
@@ -138,6 +140,15 @@ def load_located(path: str | Path, display: str | None = None) -> Any:
         raise InputError(f"not a UTF-8 text file (byte {exc.start})", SourceLocation(file)) from None
     except OSError as exc:
         raise InputError(f"cannot read file: {exc.strerror}", SourceLocation(file)) from None
+    data = parse_located(text, file)
+    return YMap(SourceLocation(file, 1, 1)) if data is None else data
+
+
+def parse_located(text: str, file: str) -> Any:
+    """YAML text of ``file`` into YMap/YList/scalars, None for an empty document.
+
+    A syntax error raises InputError; problems in the content (tags, duplicate or merge keys, alias
+    cycles) raise ValidationFailed listing each; alias expansion past MAX_NODES raises InputError."""
     try:
         node = yaml.compose(text, Loader=yaml.SafeLoader)
     except yaml.MarkedYAMLError as exc:
@@ -147,11 +158,9 @@ def load_located(path: str | Path, display: str | None = None) -> Any:
     except yaml.YAMLError as exc:
         raise InputError(f"YAML error: {exc}", SourceLocation(file)) from None
     if node is None:
-        return YMap(SourceLocation(file, 1, 1))
+        return None
     builder = _Builder(file)
     data = builder.build(node)
     if builder.errors:
-        from .mission.problems import ValidationFailed
-
         raise ValidationFailed(builder.errors)
     return data

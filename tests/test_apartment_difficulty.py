@@ -18,7 +18,8 @@ from live_bt.maps.visibility import (
     visible_fraction,
     world_visibility,
 )
-from live_bt.world.world_file import TargetLocation, World, box_polygon, load_world, shipped_world
+from live_bt.world.loader import load_world, shipped_world
+from live_bt.world.model import TargetLocation, World, box_polygon
 
 # a point well inside every room of the drawing (the rooms the doorways must connect)
 ROOMS = {"living room": (5.0, 5.5), "kitchen": (15.0, 4.5), "corridor": (10.0, 11.0), "bedroom 1": (3.5, 14.5),

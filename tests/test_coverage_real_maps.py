@@ -56,7 +56,7 @@ def test_visual_cpp_and_oracle_on_the_depot(shared_data):
 
 
 def test_shipped_apartment_meets_the_coverage_goals():
-    from live_bt.world.world_file import load_world, shipped_world
+    from live_bt.world.loader import load_world, shipped_world
 
     world = load_world(shipped_world("apartment"))
     grid = rasterize(world.map, 0.1)

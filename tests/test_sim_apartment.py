@@ -12,7 +12,7 @@ from live_bt_sim.plugin import create
 from live_bt.clock import SimClock
 from live_bt.geometry import Pose2D
 from live_bt.robot import NavStatus, PluginContext
-from live_bt.world.world_file import load_world, shipped_world
+from live_bt.world.loader import load_world, shipped_world
 
 # poses from the map's own navigation graph (AHG_Apartment.navigation.txt nodes 1, 4, 15, 16, 17, 18, 20)
 WORLD_YAML = """\

@@ -13,7 +13,7 @@ from live_bt.clock import SimClock
 from live_bt.geometry import Pose2D
 from live_bt.maps.vectormap import VectorMap
 from live_bt.robot import PluginContext
-from live_bt.world.world_file import Obstacle, Person, TargetLocation, World, box_polygon
+from live_bt.world.model import Obstacle, Person, TargetLocation, World, box_polygon
 
 
 def rect(x0: float, y0: float, x1: float, y1: float) -> list[list[float]]:

@@ -17,7 +17,7 @@ from live_bt.maps.navgrid import NavGrid
 from live_bt.maps.occupancy import OccupancyGrid
 from live_bt.maps.vectormap import VectorMap, load_vectormap, save_vectormap
 from live_bt.maps.visibility import location_visibility
-from live_bt.world.world_file import load_world, shipped_world
+from live_bt.world.loader import load_world, shipped_world
 
 # ---------------------------------------------------------------- the shipped apartment
 
@@ -295,3 +295,34 @@ def _point_segment_distance(p: np.ndarray, seg: np.ndarray) -> np.ndarray:
     ab = b - a
     t = np.clip(((p - a) * ab).sum(1) / np.maximum((ab ** 2).sum(1), 1e-12), 0, 1)
     return np.hypot(*(a + t[:, None] * ab - p).T)
+
+
+@pytest.mark.parametrize("old, new, line, column, key", [
+    ("A: {x: 2.0,", "A: {x: two,", 5, 10, "targets.A.x"),                     # the value's column
+    ("  B: {x: 5.0, y: 6.0,", "  B: {x: 5.0, why: 6.0,", 6, 20, "targets.B.why"),
+    ("name: room\n", "name: room\nname: again\n", 2, 1, "name"),               # the repeated key
+    ("  - [B]\n", "  - [B, Kitchen]\n", 20, 9, "target_sets[1][1]"),
+])
+def test_world_errors_carry_the_column(tmp_path, old, new, line, column, key):
+    path = _write(tmp_path, GOOD.replace(old, new, 1))
+    with pytest.raises(InputError) as exc:
+        load_world(path)
+    assert (exc.value.location.line, exc.value.location.column, exc.value.key) == (line, column, key), str(exc.value)
+    assert str(exc.value).startswith(f"{path}:{line}:{column}: ")
+
+
+@pytest.mark.parametrize("old, new, words", [
+    ("name: room", "name: !!python/object:os.system room", "not allowed"),
+    ("name: room", "name: !custom room", "not allowed"),
+    ("target_size: [0.55, 0.35]", "base: &b {x: 1}\ntarget_size: [0.55, 0.35]\nother: {<<: *b}", "merge keys"),
+])
+def test_world_files_get_the_mission_yaml_safety(tmp_path, old, new, words):
+    with pytest.raises(InputError, match=words):
+        load_world(_write(tmp_path, GOOD.replace(old, new, 1)))
+
+
+def test_world_alias_expansion_is_bounded(tmp_path):
+    bomb = "a: &a [x, x, x, x, x, x, x, x, x, x]\n" + "".join(
+        f"{c}: &{c} [{', '.join(['*' + p] * 10)}]\n" for p, c in zip("abcdefg", "bcdefgh"))
+    with pytest.raises(InputError, match="aliases expanding too much"):
+        load_world(_write(tmp_path, bomb + GOOD))

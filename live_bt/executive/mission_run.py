@@ -173,7 +173,7 @@ class MissionRun:
         self.mission = mission
         world = mission.world
         if world is None:
-            from ..world.world_file import load_world
+            from ..world.loader import load_world
 
             world = mission.world = load_world(mission.world_path)
         self.world = world
@@ -310,7 +310,7 @@ def prepare_run(mission: Mission | str | os.PathLike, seed: int | None = None, i
         mission = load_mission(mission.path, overrides=overrides)
     world = mission.world
     if world is None:
-        from ..world.world_file import load_world
+        from ..world.loader import load_world
 
         world = mission.world = load_world(mission.world_path)
     run = mission.run

@@ -23,7 +23,7 @@ def oracle_length(mission_name: str, initial_condition: int, target_set: int, se
     mission = load_mission(mission_name)
     world = mission.world
     if world is None:
-        from ..world.world_file import load_world
+        from ..world.loader import load_world
 
         world = mission.world = load_world(mission.world_path)
     grid = world.static_grid(float(mission.server["grid_resolution"]))

@@ -253,7 +253,7 @@ def _check_section_params(live: dict, server: dict, data: YMap, problems: Proble
 
 def _check_world(mission: Mission, data: YMap, problems: Problems) -> None:
     try:
-        from ..world.world_file import load_world
+        from ..world.loader import load_world
     except ImportError:
         return
     try:

@@ -28,7 +28,7 @@ def choose_run(mission_name: str, seed: int | None = None, initial_condition: in
                targets: int | None = None, overrides: dict[str, str] | None = None) -> RunChoice:
     from ..executive.mission_run import _choice
     from ..mission.loader import load_mission
-    from ..world.world_file import load_world
+    from ..world.loader import load_world
 
     mission = load_mission(mission_name, overrides=overrides)
     world = mission.world or load_world(mission.world_path)

@@ -1,6 +1,6 @@
 """The one simulated world of a run: geometry, people, every sim robot, stepped with a fixed dt on the SimClock.
 
-Built from a live_bt.world.world_file.World (static map, clutter, targets, people) and the run's seed, and kept
+Built from a live_bt.world.model.World (static map, clutter, targets, people) and the run's seed, and kept
 in ``context.shared['sim_world']`` so all sim robots of a run share it. When the clock advances the
 world sub-steps in fixed ``dt`` steps (time left over waits for the next advance), so a run is the
 same bit for bit whatever tick the executive uses. Every random stream is derived from (seed, name of
