@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import math
 import os
+import subprocess
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -326,3 +328,9 @@ def test_world_alias_expansion_is_bounded(tmp_path):
         f"{c}: &{c} [{', '.join(['*' + p] * 10)}]\n" for p, c in zip("abcdefg", "bcdefgh"))
     with pytest.raises(InputError, match="aliases expanding too much"):
         load_world(_write(tmp_path, bomb + GOOD))
+
+
+@pytest.mark.parametrize("module", ["live_bt.located", "live_bt.world.loader", "live_bt.world.checks"])
+def test_the_yaml_loaders_import_on_their_own(module):
+    """live_bt.mission imports live_bt.located; either may be imported first."""
+    subprocess.run([sys.executable, "-c", f"import {module}"], check=True)
