@@ -11,7 +11,7 @@ from conftest import SHARED_DATA
 
 from live_bt.maps.visibility import outline_samples
 from live_bt.world.difficulty import RULE, DifficultyRule, grade_world, suite_world_paths
-from live_bt.world.world_file import load_world
+from live_bt.world.loader import load_world
 
 PATHS = suite_world_paths()
 KINDS = {"Open Floor": 1, "Wall": 2, "Furniture": 1, "Corner": 1, "Slot": 2}

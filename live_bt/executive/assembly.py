@@ -26,7 +26,7 @@ from ..plugins import load_plugin
 from ..robot import PluginContext, RobotPlugin
 from ..team.search_map import SearchMap, SearchMapParams
 from ..team.search_server import SearchServer, ServerConfig
-from ..world.world_file import load_world
+from ..world.loader import load_world
 from .runtime import RobotRuntime
 from .waypoint_manager import WaypointManager
 

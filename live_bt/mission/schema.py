@@ -12,10 +12,9 @@ from dataclasses import MISSING, fields
 from typing import Any
 
 from ..bt.registry import node_types
+from ..coverage.settings import SETTINGS
 from ..fields import Param
 from ..robot import CameraModel, LidarModel, RobotModel
-
-SETTINGS = ("lidar_cpp", "visual_cpp")
 
 TOP: dict[str, Param] = {
     "name": Param("str", None, "mission name (defaults to the file name; not inherited through include)"),

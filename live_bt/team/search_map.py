@@ -15,14 +15,16 @@ Only the FoV's bounding box is touched.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field, fields
+from dataclasses import Field, dataclass, field
 from typing import Any
 
 import numpy as np
 from numba import njit
 
+from ..dataclass_mapping import dataclass_from_mapping
 from ..errors import InputError
 from ..fov import FoV
+from ..maps.grid_frame import GridFrame
 
 # number of diamond-angle bins of the visibility polygon (about 0.1 deg each: 2.5 cm at 15 m)
 _N_BINS = 4096
@@ -63,19 +65,13 @@ class SearchMapParams:
     @classmethod
     def from_dict(cls, data: dict[str, Any] | None, where: str | None = None) -> SearchMapParams:
         """Build from a YAML mapping; an unknown key raises InputError naming it (and ``where``)."""
-        data = dict(data or {})
-        names = {f.name for f in fields(cls)}
-        for key in sorted(set(data) - names):
-            raise InputError(f"unknown search map parameter; valid: {sorted(names)}", where, key)
-        for kind in ("lidar", "camera"):
-            if kind in data and not isinstance(data[kind], SensorModel):
-                sub = dict(data[kind] or {})
-                known = {f.name for f in fields(SensorModel)}
-                for key in sorted(set(sub) - known):
-                    raise InputError(f"unknown sensor model parameter; valid: {sorted(known)}", where,
-                                     f"{kind}.{key}")
-                data[kind] = SensorModel(**{k: float(v) for k, v in sub.items()})
-        return cls(**data)
+        return dataclass_from_mapping(cls, data, "search map", error=InputError, where=where,
+                                      nested={"lidar": SensorModel, "camera": SensorModel}, convert=_probability)
+
+
+def _probability(key: str, value: Any, f: Field) -> Any:
+    """Sensor-model probabilities are floats (YAML may write 1 or 0)."""
+    return float(value) if f.name in ("p_detect", "p_false_alarm") else value
 
 
 class SearchMap:
@@ -94,6 +90,7 @@ class SearchMap:
             raise InputError("a rotated grid origin is not supported (yaw must be 0)", key="origin")
         self.origin = (float(static.origin.x), float(static.origin.y))
         self.shape = data.shape
+        self.frame = GridFrame(self.origin, self.resolution, self.shape)
         self.static = data >= 50
         self.prob = np.full(self.shape, self.params.prior, dtype=np.float64)
         self.prob[self.static] = 1.0
@@ -140,11 +137,9 @@ class SearchMap:
 
     def _fov_box(self, fov: FoV) -> tuple[int, int, int, int] | None:
         xmin, ymin, xmax, ymax = fov.bounds()
-        res, (gx, gy) = self.resolution, self.origin
-        c0 = max(0, int(math.floor((xmin - gx) / res)))
-        c1 = min(self.shape[1], int(math.floor((xmax - gx) / res)) + 1)
-        r0 = max(0, int(math.floor((ymin - gy) / res)))
-        r1 = min(self.shape[0], int(math.floor((ymax - gy) / res)) + 1)
+        (rlo, rhi), (clo, chi) = self.frame.world_to_cell(np.array([[xmin, ymin], [xmax, ymax]], dtype=float))
+        c0, c1 = max(0, int(clo)), min(self.shape[1], int(chi) + 1)
+        r0, r1 = max(0, int(rlo)), min(self.shape[0], int(rhi) + 1)
         if r0 >= r1 or c0 >= c1:
             return None
         return r0, r1, c0, c1
@@ -159,12 +154,8 @@ class SearchMap:
 
     # ------------------------------------------------------------------ queries
     def world_to_cell(self, xy: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """(rows, cols, in_bounds) of (N, 2) world points."""
-        xy = np.asarray(xy, dtype=float).reshape(-1, 2)
-        cols = np.floor((xy[:, 0] - self.origin[0]) / self.resolution).astype(np.int64)
-        rows = np.floor((xy[:, 1] - self.origin[1]) / self.resolution).astype(np.int64)
-        ok = (rows >= 0) & (rows < self.shape[0]) & (cols >= 0) & (cols < self.shape[1])
-        return np.clip(rows, 0, self.shape[0] - 1), np.clip(cols, 0, self.shape[1] - 1), ok
+        """(rows, cols, in_bounds) of (N, 2) world points, rows and cols clipped onto the grid."""
+        return self.frame.clipped_cells(xy)
 
     def camera_seen_at(self, xy: np.ndarray) -> np.ndarray:
         """Whether each (N, 2) world point lies in a camera-seen cell (False outside the grid).

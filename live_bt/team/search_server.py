@@ -22,7 +22,8 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..clock import Clock
-from ..coverage import RobotPlan, RobotSpec, TeamPlan, plan_coverage, replan_coverage
+from ..coverage import SETTINGS, RobotPlan, RobotSpec, TeamPlan, plan_coverage, replan_coverage
+from ..dataclass_mapping import dataclass_from_mapping
 from ..detection import Detection
 from ..errors import InputError
 from ..fov import FoV
@@ -31,14 +32,12 @@ from ..maps.convert import rasterize
 from ..maps.navgrid import NavGrid
 from ..maps.occupancy import OccupancyGrid
 from ..robot import FailureReason, PoseEstimate
-from ..world.world_file import World
+from ..world.model import World
 from .port import PriorityWaypoint, RegionSighting
 from .region_registry import RegionRegistry, RegistryParams, TeamRegion
 from .search_map import SearchMap, SearchMapParams
 from .seen_area import area_seen, planned_layer
 from .viewpoints import priority_waypoint
-
-SETTINGS = ("lidar_cpp", "visual_cpp")
 
 
 @dataclass
@@ -79,11 +78,7 @@ class ServerConfig:
     @classmethod
     def from_dict(cls, data: dict[str, Any]) -> ServerConfig:
         """Build from a mapping; unknown keys raise InputError naming them."""
-        names = set(cls.__dataclass_fields__)
-        unknown = sorted(set(data) - names)
-        if unknown:
-            raise InputError(f"unknown server parameter(s) {unknown}; valid: {sorted(names)}", key=unknown[0])
-        return cls(**data)
+        return dataclass_from_mapping(cls, data, "server", error=InputError)
 
 
 @dataclass

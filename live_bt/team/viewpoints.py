@@ -18,8 +18,10 @@ import numpy as np
 from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import dijkstra
 
+from ..dataclass_mapping import dataclass_from_mapping
 from ..errors import InputError
 from ..geometry import Pose2D
+from ..maps.grid_frame import GridFrame
 
 
 @dataclass
@@ -49,14 +51,7 @@ class ViewpointParams:
     @classmethod
     def from_dict(cls, data: dict[str, Any] | None, where: str | None = None) -> ViewpointParams:
         """Build from a YAML mapping; unknown keys raise InputError naming them (and ``where``)."""
-        data = dict(data or {})
-        known = set(cls.__dataclass_fields__)
-        for key in sorted(set(data) - known):
-            raise InputError(f"unknown viewpoint parameter; valid: {sorted(known)}", where, key)
-        try:
-            return cls(**data)
-        except InputError as e:
-            raise InputError(e.message, where, e.key) from None
+        return dataclass_from_mapping(cls, data, "viewpoint", error=InputError, where=where)
 
 
 @dataclass
@@ -192,12 +187,8 @@ def _grid_geometry(navgrid) -> tuple[np.ndarray, float, tuple[float, float]]:
 
 
 def _cells(navgrid, xy: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    free, res, (ox, oy) = _grid_geometry(navgrid)
-    xy = np.asarray(xy, dtype=float).reshape(-1, 2)
-    cols = np.floor((xy[:, 0] - ox) / res).astype(np.int64)
-    rows = np.floor((xy[:, 1] - oy) / res).astype(np.int64)
-    ok = (rows >= 0) & (rows < free.shape[0]) & (cols >= 0) & (cols < free.shape[1])
-    return np.clip(rows, 0, free.shape[0] - 1), np.clip(cols, 0, free.shape[1] - 1), ok
+    free, res, origin = _grid_geometry(navgrid)
+    return GridFrame(origin, res, free.shape).clipped_cells(xy)
 
 
 def _is_free(navgrid, xy: np.ndarray) -> np.ndarray:

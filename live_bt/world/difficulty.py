@@ -12,7 +12,7 @@ from importlib import resources
 from pathlib import Path
 
 from ..maps.visibility import VisibilityParams, location_visibility
-from .world_file import World
+from .model import World
 
 
 @dataclass(frozen=True)
