@@ -13,14 +13,16 @@ import pytest
 
 from live_bt.experiment import cli, harness
 from live_bt.experiment.harness import Trial, run_bench, trial_grid
+from live_bt.experiment.inputs import BenchInputs
 from live_bt.experiment.report import summarize
 from live_bt.experiment.stats import wilson_interval
 from live_bt.results.atomic import clear_complete, is_complete
 
 DIFF = {"fridge": "hard", "couch": "easy", "desk": "medium"}
+SHIPPED = BenchInputs.shipped()
 
 
-def fake_trial(trial: Trial, trial_dir) -> dict:
+def fake_trial(trial: Trial, trial_dir, inputs) -> dict:
     """Deterministic from the trial; leaves a call marker so tests can count runs across processes."""
     (trial_dir / "calls").open("a").write("x")
     if (trial_dir / "fail_once").exists():
@@ -74,7 +76,7 @@ def test_grid_is_the_protocol():
 
 def test_csv_columns_and_rows(tmp_path):
     trials = trial_grid(["lidar_cpp", "live"], [0, 1], [0], [0])
-    res = run_bench(tmp_path, trials, fake_trial, jobs=1, progress=False)
+    res = run_bench(tmp_path, trials, SHIPPED, fake_trial, jobs=1, progress=False)
     rows = read_csv(tmp_path / "trials.csv")
     assert len(rows) == 4 and res["ran"] == 4 and res["skipped"] == 0
     for col in ("setting", "initial_condition", "target_set", "seed", "success", "failure_mode",
@@ -92,25 +94,25 @@ def test_resume_skips_finished_and_reruns_interrupted(tmp_path):
     crash = trials[1]
     (tmp_path / "trials" / crash.key).mkdir(parents=True)
     (tmp_path / "trials" / crash.key / "fail_once").write_text("")
-    first = run_bench(tmp_path, trials, fake_trial, jobs=1, progress=False)
+    first = run_bench(tmp_path, trials, SHIPPED, fake_trial, jobs=1, progress=False)
     assert list(first["errors"]) == [crash.key] and len(first["results"]) == 3
     assert not is_complete(tmp_path / "trials" / crash.key)
     assert "simulated crash" in (tmp_path / "trials" / crash.key / "error.txt").read_text()
     # an interrupted trial (its directory not marked complete) is run again too
     clear_complete(tmp_path / "trials" / trials[2].key)
-    second = run_bench(tmp_path, trials, fake_trial, jobs=1, progress=False)
+    second = run_bench(tmp_path, trials, SHIPPED, fake_trial, jobs=1, progress=False)
     assert second["errors"] == {} and second["skipped"] == 2 and second["ran"] == 2
     assert [calls(tmp_path, t) for t in trials] == [1, 2, 2, 1]
     assert len(read_csv(tmp_path / "trials.csv")) == 4
-    third = run_bench(tmp_path, trials, fake_trial, jobs=1, progress=False)
+    third = run_bench(tmp_path, trials, SHIPPED, fake_trial, jobs=1, progress=False)
     assert third["ran"] == 0 and third["skipped"] == 4
 
 
 def test_parallel_matches_serial(tmp_path):
     trials = trial_grid(["lidar_cpp", "live"], [0, 1], [0, 1], [0])
-    run_bench(tmp_path / "serial", trials, fake_trial, jobs=1, progress=False)
+    run_bench(tmp_path / "serial", trials, SHIPPED, fake_trial, jobs=1, progress=False)
     stream = io.StringIO()
-    run_bench(tmp_path / "par", trials, fake_trial, jobs=2, progress=True, stream=stream)
+    run_bench(tmp_path / "par", trials, SHIPPED, fake_trial, jobs=2, progress=True, stream=stream)
     strip = [{k: v for k, v in r.items() if k != "wall_time"} for r in read_csv(tmp_path / "serial" / "trials.csv")]
     par = [{k: v for k, v in r.items() if k != "wall_time"} for r in read_csv(tmp_path / "par" / "trials.csv")]
     assert strip == par
@@ -119,7 +121,7 @@ def test_parallel_matches_serial(tmp_path):
 
 def test_summary_numbers(tmp_path):
     trials = trial_grid(["lidar_cpp", "visual_cpp", "live"], [0, 1, 2], [0], [0, 1])
-    res = run_bench(tmp_path, trials, fake_trial, jobs=1, progress=False)
+    res = run_bench(tmp_path, trials, SHIPPED, fake_trial, jobs=1, progress=False)
     s = summarize(res["results"])
     lid = s["settings"]["lidar_cpp"]
     assert (lid["successes"], lid["trials"]) == (3, 6)
@@ -152,10 +154,14 @@ def test_cli_quick_writes_report(tmp_path, capsys):
     assert rc == 0 and (out / "report.md").read_text().count("|") == report.count("|")
 
 
-def test_cli_rejects_bad_arguments(capsys):
-    with pytest.raises(SystemExit):
-        cli.main(["--settings", "lidar_cpp,lidar"])
-    assert "unknown setting" in capsys.readouterr().err
+def test_cli_rejects_bad_arguments(tmp_path, capsys):
+    out = tmp_path / "bench"
+    assert cli.main(["--settings", "lidar_cpp,lidar", "--out", str(out)], trial_fn=fake_trial, oracle=None) == 2
+    err = capsys.readouterr().err
+    assert "no mission file for setting(s) lidar (expected lidar.yaml)" in err and "lidar_cpp.yaml" in err
+    assert cli.main(["--initial-conditions", "0,3", "--out", str(out)], trial_fn=fake_trial, oracle=None) == 2
+    assert "initial condition(s) [3] do not exist: the world has 3 (0..2)" in capsys.readouterr().err
+    assert not out.exists()                       # refused before anything was written
 
 
 def test_default_trial_passes_only_mission_seed_ic_and_targets(tmp_path, monkeypatch):
@@ -166,9 +172,11 @@ def test_default_trial_passes_only_mission_seed_ic_and_targets(tmp_path, monkeyp
         return {"success": True}
 
     monkeypatch.setitem(sys.modules, "live_bt.executive.mission_run", types.SimpleNamespace(run_mission=run_mission))
-    harness.run_mission_trial(Trial("live_realloc", 2, 4, 7), tmp_path)
+    harness.run_mission_trial(Trial("live_realloc", 2, 4, 7), tmp_path, SHIPPED)
     outputs = {k: seen.pop(k) for k in ("bag", "plots")}
-    assert seen == {"mission": "live_realloc", "seed": 7, "initial_condition": 2, "targets": 4, "out_dir": tmp_path}
+    mission = seen.pop("mission")
+    assert mission.path == SHIPPED.missions["live_realloc"] and mission.world_path.name == "world.yaml"
+    assert seen == {"seed": 7, "initial_condition": 2, "targets": 4, "out_dir": tmp_path}
     assert outputs == {"bag": False, "plots": True}   # output choices only, nothing the simulation reads
 
 
@@ -178,16 +186,16 @@ def test_oracle_lengths_computed_once_per_cell_and_cached(tmp_path, monkeypatch)
     calls_ = []
 
     def fake_oracle(mission, ic, ts, seed=0):
-        calls_.append((mission, ic, ts))
+        calls_.append((mission.name, ic, ts))
         return 10.0 * (ic + 1) + ts
 
     monkeypatch.setattr(oracle, "oracle_length", fake_oracle)
     results = [{"setting": s, "initial_condition": ic, "target_set": ts, "seed": seed}
                for s in ("lidar_cpp", "live") for ic in (0, 1) for ts in (0, 3) for seed in (0, 1)]
-    oracle.fill_oracle(tmp_path, results)
+    oracle.fill_oracle(tmp_path, results, SHIPPED)
     assert len(calls_) == 4
     assert {(r["initial_condition"], r["target_set"], r["oracle_length"]) for r in results} == {
         (0, 0, 10.0), (0, 3, 13.0), (1, 0, 20.0), (1, 3, 23.0)}
     again = [dict(r, oracle_length=None) for r in results]
-    oracle.fill_oracle(tmp_path, again)                 # from oracle.json, nothing recomputed
+    oracle.fill_oracle(tmp_path, again, SHIPPED)                 # from oracle.json, nothing recomputed
     assert len(calls_) == 4 and again[-1]["oracle_length"] == 23.0

@@ -3,7 +3,8 @@
 Each trial runs in its own directory ``trials/<setting>/ic<k>_ts<k>_s<seed>/``; a trial whose directory
 is marked complete (live_bt.results.atomic) is skipped, so an interrupted bench resumes where it
 stopped. The trial function is injectable: the default runs the executive's ``run_mission`` with only
-the setting's mission file, the seed, the initial condition and the target set.
+the setting's mission file (its world replaced by the bench's, if any), the seed, the initial condition
+and the target set.
 """
 
 from __future__ import annotations
@@ -21,18 +22,19 @@ from pathlib import Path
 from typing import Any
 
 from ..results.atomic import is_complete, mark_complete, write_json, write_text
+from .inputs import BenchInputs
 
 SETTINGS = ("lidar_cpp", "visual_cpp", "live", "live_realloc")
 RESULT_FILE = "result.json"
 BASE_COLUMNS = ["setting", "initial_condition", "target_set", "seed", "success", "failure_mode",
                 "path_length_total"]
 
-TrialFn = Callable[["Trial", Path], dict]
+TrialFn = Callable[["Trial", Path, BenchInputs], dict]
 
 
 @dataclass(frozen=True)
 class Trial:
-    """One cell of the grid: setting (= shipped mission name), initial condition, target set, seed."""
+    """One cell of the grid: setting (= mission file stem), initial condition, target set, seed."""
 
     setting: str
     initial_condition: int
@@ -51,16 +53,17 @@ def trial_grid(settings: Iterable[str], initial_conditions: Iterable[int], targe
             for s in settings]
 
 
-def run_mission_trial(trial: Trial, trial_dir: Path, bag: bool = False, plots: bool = True) -> dict:
-    """The default trial: the executive's run_mission on the setting's shipped mission.
+def run_mission_trial(trial: Trial, trial_dir: Path, inputs: BenchInputs, bag: bool = False,
+                      plots: bool = True) -> dict:
+    """The default trial: the executive's run_mission on the setting's mission (``inputs.load``).
 
-    Only the mission (the setting's file), seed, initial condition and target set reach the simulation;
-    ``bag`` / ``plots`` choose which run outputs are written (bags are off by default: they cost more
-    time than the plots and a bench does not read them).
+    Only the mission (the setting's file and the bench's world), seed, initial condition and target set
+    reach the simulation; ``bag`` / ``plots`` choose which run outputs are written (bags are off by
+    default: they cost more time than the plots and a bench does not read them).
     """
     from ..executive.mission_run import run_mission
 
-    return run_mission(trial.setting, seed=trial.seed, initial_condition=trial.initial_condition,
+    return run_mission(inputs.load(trial.setting), seed=trial.seed, initial_condition=trial.initial_condition,
                        targets=trial.target_set, out_dir=trial_dir, bag=bag, plots=plots)
 
 
@@ -76,14 +79,14 @@ def _load_result(trial_dir: Path) -> dict | None:
         return None
 
 
-def _work(args: tuple[TrialFn, Trial, str]) -> tuple[Trial, dict | None, str | None, float]:
+def _work(args: tuple[TrialFn, Trial, str, BenchInputs]) -> tuple[Trial, dict | None, str | None, float]:
     """Worker body: run one trial, make sure its result is written and the directory marked complete."""
-    fn, trial, trial_dir = args
+    fn, trial, trial_dir, inputs = args
     d = Path(trial_dir)
     d.mkdir(parents=True, exist_ok=True)
     t0 = time.perf_counter()
     try:
-        result = dict(fn(trial, d) or {})
+        result = dict(fn(trial, d, inputs) or {})
         for k, v in asdict(trial).items():
             result.setdefault(k, v)
         result["wall_time"] = round(time.perf_counter() - t0, 3)
@@ -134,11 +137,12 @@ class Progress:
             self.stream.flush()
 
 
-def run_bench(out_dir: str | os.PathLike, trials: list[Trial], trial_fn: TrialFn = run_mission_trial,
-              jobs: int = 1, progress: bool = True, stream=None, run_missing: bool = True,
+def run_bench(out_dir: str | os.PathLike, trials: list[Trial], inputs: BenchInputs,
+              trial_fn: TrialFn = run_mission_trial, jobs: int = 1, progress: bool = True, stream=None,
+              run_missing: bool = True,
               annotate: Callable[[list[dict]], Any] | None = None) -> dict:
-    """Run every trial not yet complete under ``out_dir`` (``jobs`` processes), then write trials.csv
-    from all complete trials. Returns {"results", "ran", "skipped", "missing", "errors"}.
+    """Run every trial not yet complete under ``out_dir`` (``jobs`` processes; ``trial_fn`` gets ``inputs``),
+    then write trials.csv from all complete trials. Returns {"results", "ran", "skipped", "missing", "errors"}.
 
     With ``run_missing`` False nothing is run (rebuild the CSV from what is there). ``annotate(results)``
     may add columns (e.g. the oracle length) before the CSV is written."""
@@ -158,7 +162,7 @@ def run_bench(out_dir: str | os.PathLike, trials: list[Trial], trial_fn: TrialFn
         todo = []
     bar = Progress(len(trials), len(results), stream) if progress else None
     errors: dict[str, str] = {}
-    args = [(trial_fn, tr, str(out / "trials" / tr.key)) for tr in todo]
+    args = [(trial_fn, tr, str(out / "trials" / tr.key), inputs) for tr in todo]
 
     def consume(item):
         trial, result, err, _dt = item

@@ -1,5 +1,7 @@
 """The bench report: summary.json, report.md and PNGs side by side with the paper's published figures.
 
+Both name the world the trials ran on and the mission files they used (path and sha256 of each).
+
 Figures: Table I (average path length per robot and overall, per initial condition), success rate per
 setting with 95% Wilson intervals, failure-mode shares as stacked bars like Fig. 4, objects found by
 difficulty, and path length / oracle per setting.
@@ -114,7 +116,7 @@ def _save(fig, path: Path) -> None:
 def plot_table_i(summary: dict, path: Path) -> None:
     settings = list(summary["settings"])
     cols = [*summary["robots"], "overall"]
-    ics = ["IC1", "IC2", "IC3", "all"]
+    ics = list(dict.fromkeys(ic for v in summary["settings"].values() for ic in v["table_i"]))
     fig, axes = plt.subplots(1, len(cols), figsize=(4.2 * len(cols), 3.6), sharey=True)
     axes = np.atleast_1d(axes)
     width = 0.8 / max(1, len(settings))
@@ -126,7 +128,7 @@ def plot_table_i(summary: dict, path: Path) -> None:
             ax.bar(x, [v or 0 for v in vals], width, label=f"ours: {s}")
             ref = paper.TABLE_I.get(s)
             if ref:
-                ax.plot(x, [ref[ic].get(col, np.nan) for ic in ics], "k_", ms=14, mew=2.5)
+                ax.plot(x, [(ref.get(ic) or {}).get(col, np.nan) for ic in ics], "k_", ms=14, mew=2.5)
         ax.set_xticks(np.arange(len(ics)), ics)
         ax.set_title(f"{col} average path length")
         ax.grid(axis="y", alpha=0.3)
@@ -232,6 +234,7 @@ def report_markdown(summary: dict, command: str = "") -> str:
         lines += [f"Command: `{command}`", ""]
     if summary.get("code_version"):
         lines += [f"Code: {summary['code_version']}; {summary.get('elapsed_s')} s with {summary.get('jobs')} jobs.", ""]
+    lines += _inputs_markdown(summary)
     lines += [f"{summary['trials']} trials. Paper: 15 real-robot trials per setting (30 objects).", "",
               "## Success rate (95% Wilson intervals)", "",
               "| setting | trials all found | objects found | paper objects found |", "|---|---|---|---|"]
@@ -284,6 +287,22 @@ def report_markdown(summary: dict, command: str = "") -> str:
         lines.append(f"| {s} | {fails} | {ends} |")
     lines.append("")
     return "\n".join(lines)
+
+
+def _inputs_markdown(summary: dict) -> list[str]:
+    """The world and the mission files (path, sha256) of the bench, when its summary names them."""
+    w = summary.get("world")
+    if not w:
+        return []
+    lines = [f"World: **{w['name']}**, `{w['path']}` (sha256 `{w['sha256']}`); map `{w['map']['path']}` "
+             f"(sha256 `{w['map']['sha256']}`).", "", "| setting | mission file | sha256 |", "|---|---|---|"]
+    read: dict[str, str] = {}
+    for s, m in (summary.get("missions") or {}).items():
+        lines.append(f"| {s} | `{m['path']}` | `{m['sha256']}` |")
+        read.update((f["path"], f["sha256"]) for f in m["files"] if f["path"] != m["path"])
+    if read:
+        lines += ["", "Also read: " + "; ".join(f"`{path}` (sha256 `{sha}`)" for path, sha in read.items()) + "."]
+    return [*lines, ""]
 
 
 def write_report(out_dir: str | Path, results: list[dict], command: str = "", extra: dict | None = None) -> dict:

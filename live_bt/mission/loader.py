@@ -251,7 +251,7 @@ def _check_section_params(live: dict, server: dict, data: YMap, problems: Proble
             _check_with(builder, value, location_of(parent, sub, data.loc), key, problems)
 
 
-def _check_world(mission: Mission, data: YMap, problems: Problems) -> None:
+def _check_world(mission: Mission, wloc: SourceLocation, problems: Problems) -> None:
     try:
         from ..world.world_file import load_world
     except ImportError:
@@ -265,7 +265,7 @@ def _check_world(mission: Mission, data: YMap, problems: Problems) -> None:
         problems.extend([exc])
         return
     except LiveBtError as exc:
-        problems.add(str(exc), data.loc_of("world"), "world")
+        problems.add(str(exc), wloc, "world")
         return
     mission.world = world
     ics = list(getattr(world, "initial_conditions", []) or [])
@@ -281,8 +281,12 @@ def _check_world(mission: Mission, data: YMap, problems: Problems) -> None:
 
 
 def load_mission(name_or_path: str | os.PathLike, overrides: dict[str, str] | None = None,
-                 check_plugins: bool = True, load_world: bool = True) -> Mission:
-    """Load and validate a mission; raises ValidationFailed (all problems) or InputError (file not found)."""
+                 check_plugins: bool = True, load_world: bool = True,
+                 world_override: Path | None = None) -> Mission:
+    """Load and validate a mission; raises ValidationFailed (all problems) or InputError (file not found).
+
+    ``world_override`` replaces the mission's ``world`` key (the bench runs shipped missions on other worlds).
+    """
     path = resolve_mission(name_or_path)
     problems = Problems()
     files: list[str] = []
@@ -297,9 +301,13 @@ def load_mission(name_or_path: str | os.PathLike, overrides: dict[str, str] | No
     team = _check_team(data.get("team"), data.loc_of("team"), problems, dict(overrides or {}), check_plugins) \
         if "team" in data else []
     world_path = Path()
-    if isinstance(top.get("world"), str):
-        wloc = data.loc_of("world")
+    wloc = data.loc_of("world")
+    if world_override is not None:
+        wloc = SourceLocation("world override")
+        world_path = Path(world_override).resolve()
+    elif isinstance(top.get("world"), str):
         world_path = _relative(top["world"], wloc)
+    if world_path != Path():
         if not world_path.is_file():
             near = [p.name for p in world_path.parent.glob("*.yaml")] if world_path.parent.is_dir() else []
             problems.add(f"world file not found: {display_path(world_path)}.{suggest(world_path.name, near)}",
@@ -318,7 +326,7 @@ def load_mission(name_or_path: str | os.PathLike, overrides: dict[str, str] | No
                       world_path=world_path, team=team, setting=planner.get("setting", ""), live=live,
                       server=server, run=run, tree=tree, files=files)
     if load_world and world_path.is_file() and not problems:
-        _check_world(mission, data, problems)
+        _check_world(mission, wloc, problems)
     problems.raise_if_any()
     return mission
 
