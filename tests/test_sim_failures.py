@@ -1,4 +1,6 @@
-"""Each failure mode provoked on purpose: drift-induced HSR bump (e-stop), A1 contact without e-stop,
+"""Each failure mode provoked on purpose, and the navigation that keeps drift from causing them: the local
+planner sees what the lidar sees (HSR passes a door despite drift, stops short of a wall beyond its goal,
+drives around an unmapped object), a robot that cannot see bumps (HSR e-stop, A1 contact without e-stop),
 A1 fall from its per-metre hazard, comms loss from an injected freeze."""
 
 from __future__ import annotations
@@ -8,36 +10,51 @@ import math
 import numpy as np
 import pytest
 from live_bt_sim.failures import FallHazard
+from live_bt_sim.models import default_model
 from test_sim_helpers import corridor_world, drive, make, quiet
 
 from live_bt.geometry import Pose2D
 from live_bt.robot import FailureReason, NavStatus
 
-# trust every scan point as "mapped" so only the central corridor is guarded: the drift side swipe
-TRUST_MAP = {"safety": {"map_match": 5.0}}
 DOOR_GOAL = Pose2D(6.0, 5.0, math.pi / 2)   # straight up through the doorway at x 5.5-6.5
 
 
-def hsr_at_door(error_x: float, **params):
-    robots, sim, clock = make(corridor_world(), {"hsr": quiet(start=[6.0, 1.2, math.pi / 2], **TRUST_MAP,
-                                                              **params)})
-    r = robots["hsr"]
+def blind(kind: str):
+    """A default model whose lidar sees nothing beyond 6 cm: the robot drives on its estimate alone."""
+    m = default_model(kind)
+    m.lidar.range_max = 0.06
+    m.lidar.range_min = 0.05
+    return m
+
+
+def robot_at_door(error_x: float, kind: str = "hsr", model=None, **params):
+    robots, sim, clock = make(corridor_world(), {"r": quiet(kind=kind, start=[6.0, 1.2, math.pi / 2],
+                                                            model=model, **params)})
+    r = robots["r"]
     r.drift.ex = error_x     # the estimate sits error_x to the right of the truth
     r._sense(sim.t)
     return r, sim, clock
 
 
-def test_hsr_bumps_when_drift_moves_its_true_footprint_into_a_door_jamb():
-    r, sim, clock = hsr_at_door(0.38)
+def test_hsr_with_drift_passes_the_door_it_sees():
+    r, sim, clock = robot_at_door(0.38)
+    h = drive(r, clock, DOOR_GOAL, limit=60.0)
+    assert h.status is NavStatus.SUCCEEDED and r.healthy()
+    assert not sim.truth.events_of("r", "contact")
+    tr = sim.truth.trajectory("r")
+    clear = [sim.contacts.clearance(x, y)[0] for x, y in tr[:, 1:3]]
+    assert min(clear) > r.radius + 0.01       # it kept off the jamb it would have swiped
+
+
+def test_blind_hsr_bumps_when_drift_moves_its_true_footprint_into_a_door_jamb():
+    r, sim, clock = robot_at_door(0.38, model=blind("hsr"))
     h = drive(r, clock, DOOR_GOAL, limit=60.0)
     assert h.status is NavStatus.FAILED and h.reason is FailureReason.BUMPED
     assert not r.healthy() and r.failure() is FailureReason.BUMPED
-    ev = sim.truth.events_of("hsr", "bumped")
+    ev = sim.truth.events_of("r", "bumped")
     assert len(ev) == 1 and ev[0].detail == "map"
-    # the true centre was ~0.35 m left of where the robot steered (the doorway's centre line)
-    assert ev[0].x == pytest.approx(6.0 - 0.35, abs=0.08)
-    # e-stopped for good: it does not move again and new goals fail at once
-    x, y = r.true_pose.x, r.true_pose.y
+    assert ev[0].x == pytest.approx(6.0 - 0.35, abs=0.08)   # ~0.35 m left of the doorway's centre line
+    x, y = r.true_pose.x, r.true_pose.y                     # e-stopped for good
     h2 = r.navigate(Pose2D(2.0, 1.0, 0.0))
     assert h2.status is NavStatus.FAILED and h2.reason is FailureReason.BUMPED
     clock.advance(5.0)
@@ -45,37 +62,47 @@ def test_hsr_bumps_when_drift_moves_its_true_footprint_into_a_door_jamb():
 
 
 def test_same_trip_without_drift_passes_the_door():
-    r, sim, clock = hsr_at_door(0.0)
+    r, sim, clock = robot_at_door(0.0)
     h = drive(r, clock, DOOR_GOAL, limit=60.0)
     assert h.status is NavStatus.SUCCEEDED and r.healthy()
     assert not sim.truth.events
 
 
-def test_guard_brakes_for_what_the_map_does_not_explain():
-    # with the default map test the shifted jamb looks unmapped, so the robot brakes instead of bumping
-    robots, sim, clock = make(corridor_world(), {"hsr": quiet(start=[6.0, 1.2, math.pi / 2],
-                                                              safety={"give_up_after": 8.0})})
-    r = robots["hsr"]
-    r.drift.ex = 0.38
+@pytest.mark.parametrize("kind", ["hsr", "a1"])
+def test_goal_beyond_which_a_wall_stands_is_reached_short_of_the_wall(kind):
+    # the estimate is 0.3 m behind the truth along the lane: the goal, 0.45 m from the wall ahead on the map,
+    # lies 0.15 m from it for the true robot; the live scan shows the wall and the robot stops short
+    robots, sim, clock = make(corridor_world(), {"r": quiet(kind=kind, start=[1.0, 1.5, 0.0])})
+    r = robots["r"]
+    r.drift.ex = -0.3
     r._sense(sim.t)
-    h = drive(r, clock, DOOR_GOAL, limit=60.0)
-    assert r.healthy() and not sim.truth.events_of("hsr", "bumped")
-    assert h.status is NavStatus.SUCCEEDED or h.reason is FailureReason.STUCK
+    h = drive(r, clock, Pose2D(11.55, 1.5, 0.0), limit=90.0)
+    assert h.status is NavStatus.SUCCEEDED and r.healthy()
+    assert not sim.truth.events_of("r", "contact")
+    assert 12.0 - r.true_pose.x > r.radius
 
 
-def test_a1_pushes_against_the_jamb_without_e_stop():
-    robots, sim, clock = make(corridor_world(), {"a1": quiet(kind="a1", start=[6.0, 1.2, math.pi / 2],
-                                                             safety={"give_up_after": 10.0, "map_match": 5.0})})
-    r = robots["a1"]
-    r.drift.ex = 0.32
-    r._sense(sim.t)
+@pytest.mark.parametrize("kind", ["hsr", "a1"])
+def test_unmapped_box_in_the_lane_is_driven_around(kind):
+    from live_bt.world.world_file import Obstacle
+
+    world = corridor_world()
+    world.clutter.append(Obstacle("box", np.array([[5.75, 1.25], [6.25, 1.25], [6.25, 1.75], [5.75, 1.75]])))
+    robots, sim, clock = make(world, {"r": quiet(kind=kind, start=[1.0, 1.5, 0.0])})
+    r = robots["r"]
+    h = drive(r, clock, Pose2D(11.0, 1.5, 0.0), limit=120.0)
+    assert h.status is NavStatus.SUCCEEDED and r.healthy()
+    assert not sim.truth.events_of("r", "contact")
+
+
+def test_blind_a1_pushes_against_the_jamb_without_e_stop():
+    r, sim, clock = robot_at_door(0.32, kind="a1", model=blind("a1"), safety={"give_up_after": 10.0})
     h = drive(r, clock, DOOR_GOAL, limit=40.0)
     assert r.healthy() and h.reason is not FailureReason.BUMPED
-    assert sim.truth.events_of("a1", "contact")
-    # never inside the wall: its centre stays (about) a radius from every wall
-    tr = sim.truth.trajectory("a1")
+    assert sim.truth.events_of("r", "contact")
+    tr = sim.truth.trajectory("r")
     clear = [sim.contacts.clearance(x, y)[0] for x, y in tr[:, 1:3]]
-    assert min(clear) > r.radius - 0.07
+    assert min(clear) > r.radius - 0.07      # never inside the wall
 
 
 def test_a1_falls_with_its_per_metre_hazard():

@@ -60,17 +60,19 @@ class FollowerParams:
 
 @dataclass(frozen=True)
 class SafetyParams:
-    """The local safety layer: brake for sensed obstacles ahead, replan around them if they stay.
+    """The local planner: a rolling obstacle layer from the robot's own scan (local_planner.py).
 
-    Unmapped points are guarded across the footprint plus ``side_margin``; points the map explains
-    (within ``map_match`` of a mapped wall, as the estimate places them) only in a central corridor
-    of ``core_half_width``, so side swipes caused by localization drift are not caught (local_safety.py).
+    Every scan return is an obstacle (mapped or not, as a costmap's obstacle layer); the robot keeps
+    ``margin`` beyond its footprint where it can, stops ``min_gap`` short of touching, steers up to
+    ``max_steer`` off its path to pass, and replans around what stays in the way.
     """
 
-    core_half_width: float = 0.12    # m, half width of the corridor guarded against mapped points
-    side_margin: float = 0.08        # m beyond the footprint guarded against unmapped points
-    map_match: float = 0.2           # m: a point this close to a mapped wall counts as explained (EnML LTF)
-    stop_distance: float = 0.35      # m beyond the footprint where braking starts
+    margin: float = 0.08             # m beyond the footprint the robot keeps from live returns where it can
+    min_gap: float = 0.02            # m beyond the footprint at which it stops (squeezing through)
+    stop_distance: float = 0.35      # m beyond the hard radius where braking starts
+    max_steer: float = 75.0          # deg: largest deviation from the follower's direction it tries
+    steer_step: float = 15.0         # deg between the directions it tries
+    goal_blocked: float = 0.5        # m: stopped this near its goal by a live obstacle, the goal counts as reached
     replan_after: float = 2.0        # s blocked before replanning around what the lidar sees
     give_up_after: float = 40.0      # s blocked in all (over the goal's replans) before it fails as stuck
     mark_radius: float = 3.0         # m around the robot whose scan points are marked when replanning
@@ -161,8 +163,7 @@ def _build(dc: type, data: Any, where: str):
         else:
             positive = k not in ("glare", "turn_factor", "inflation_margin", "soft_margin", "soft_weight",
                                  "goal_timeout", "pos_noise", "pos_noise_per_m", "xy_per_sqrt_m",
-                                 "yaw_per_sqrt_m", "yaw_per_sqrt_rad", "core_half_width", "side_margin",
-                                 "map_match")
+                                 "yaw_per_sqrt_m", "yaw_per_sqrt_rad", "margin", "min_gap")
             kwargs[k] = _check_number(f"{where}.", k, v, positive=positive, allow_inf=(k == "correction_tau"),
                                       integer=isinstance(default, int))
     for k in ("p_max", "glare", "turn_factor", "full_visible"):

@@ -66,32 +66,22 @@ def ray_circles(x, y, angles, circles, range_max, ranges, index):
 
 
 @nb.njit(cache=True)
-def near_points(ranges, angle_min, angle_increment, range_min, reach, pose_x, pose_y, pose_yaw,
-                clearance, origin_x, origin_y, resolution, map_match, mapped_width, unmapped_width):
-    """Body-frame points (px, py) of the readings in (range_min, reach) (NaN and inf never qualify),
-    with their guarded corridor half-width: ``mapped_width`` for points that the pose places within
-    ``map_match`` of a mapped obstacle (by the (H, W) ``clearance`` grid), else ``unmapped_width``."""
+def scan_points(ranges, angle_min, angle_increment, range_min, reach):
+    """Body-frame points (px, py) of the readings in (range_min, reach); NaN and inf never qualify."""
     n = 0
     for i in range(ranges.shape[0]):
         r = ranges[i]
         if r > range_min and r < reach:
             n += 1
-    px, py, hw = np.empty(n), np.empty(n), np.empty(n)
-    H, W = clearance.shape
-    c, s = math.cos(pose_yaw), math.sin(pose_yaw)
+    px, py = np.empty(n), np.empty(n)
     k = 0
     for i in range(ranges.shape[0]):
         r = ranges[i]
         if r > range_min and r < reach:
             a = angle_min + angle_increment * i
-            x, y = r * math.cos(a), r * math.sin(a)
-            px[k], py[k] = x, y
-            col = int(math.floor((pose_x + c * x - s * y - origin_x) / resolution))
-            row = int(math.floor((pose_y + s * x + c * y - origin_y) / resolution))
-            mapped = 0 <= row < H and 0 <= col < W and clearance[row, col] <= map_match
-            hw[k] = mapped_width if mapped else unmapped_width
+            px[k], py[k] = r * math.cos(a), r * math.sin(a)
             k += 1
-    return px, py, hw
+    return px, py
 
 
 @nb.njit(cache=True)
@@ -141,23 +131,30 @@ def touching(x, y, radius, segments, discs):
 
 
 @nb.njit(cache=True)
-def corridor_gap(px, py, half_width, tx, ty, c, s, ux, uy):
-    """Smallest along-track distance of points (body frame of the scan) ahead within their corridor.
+def sweep_free(qx, qy, dx, dy, hard, soft):
+    """How far discs of radius ``hard`` and ``soft`` at the origin move along unit d before touching a point.
 
-    Points are first moved to the current body frame by the rigid transform (c, s, tx, ty):
-    q = R p + t; then along = q . u and cross = |q x u|; point i counts when cross < half_width[i].
-    Returns inf when every corridor is clear.
+    Point q is met at s = q.d - sqrt(rho^2 - (q x d)^2) when |q x d| < rho and q.d > 0; a point already
+    inside the disc blocks at s = 0 unless the motion leaves it (q.d <= 0). Returns (s_hard, s_soft).
     """
-    best = np.inf
-    for i in range(px.shape[0]):
-        qx = c * px[i] - s * py[i] + tx
-        qy = s * px[i] + c * py[i] + ty
-        along = qx * ux + qy * uy
-        if along <= 0.0 or along >= best:
+    s_hard, s_soft = np.inf, np.inf
+    h2, o2 = hard * hard, soft * soft
+    for i in range(qx.shape[0]):
+        a = qx[i] * dx + qy[i] * dy
+        if a <= 0.0:
             continue
-        if abs(qx * uy - qy * ux) < half_width[i]:
-            best = along
-    return best
+        cross = qx[i] * dy - qy[i] * dx
+        c2 = cross * cross
+        if c2 >= o2:
+            continue
+        s = a - math.sqrt(o2 - c2)
+        if s < s_soft:
+            s_soft = max(s, 0.0)
+        if c2 < h2:
+            s = a - math.sqrt(h2 - c2)
+            if s < s_hard:
+                s_hard = max(s, 0.0)
+    return s_hard, s_soft
 
 
 def circle_ranges(x: float, y: float, angles: np.ndarray, circles: np.ndarray, range_max: float,

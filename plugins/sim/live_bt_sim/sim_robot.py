@@ -2,7 +2,7 @@
 
 Navigation plans on the inflated static map (NavGrid) from the pose ESTIMATE and follows the path with
 the base's local follower (the A1's real carrot planner, or the omnidirectional follower for the HSR),
-behind a local safety layer that brakes for sensed obstacles ahead and replans around them. The body
+behind a local planner that steers and brakes for what its lidar sees and replans around it. The body
 moves in truth; contacts, falls and loss of comms are decided on the truth (see failures.py).
 """
 
@@ -25,7 +25,7 @@ from .detector_model import DetectorModel
 from .failures import CommsFault, FallHazard
 from .holonomic_follower import HolonomicFollower
 from .lidar_sim import LidarSim
-from .local_safety import LocalSafety
+from .local_planner import LocalPlanner
 from .localization_drift import LocalizationDrift
 from .robot_body import Body, BodyLimits
 from .truth import Event
@@ -70,7 +70,7 @@ class SimRobot(RobotPlugin):
         nav = params.nav
         self.inflation = self.radius + nav.inflation_margin
         self.navgrid = sim.navgrid(nav.resolution, self.inflation, nav.soft_margin, nav.soft_weight)
-        self.safety = LocalSafety(params.safety, self.radius, self.navgrid)
+        self.local = LocalPlanner(params.safety, self.radius, limits.max_vx, limits.max_vy)
         if self.kind == "a1":
             carrot = {"control_period": sim.dt, **params.carrot}
             self.follower = CarrotPlanner(CarrotParams.from_model(model, **carrot))
@@ -120,6 +120,8 @@ class SimRobot(RobotPlugin):
         if self.comms.frozen(t):
             return h  # the goal never arrives; the handle fails as comms_lost once the silence is long enough
         est = self._pose.pose
+        goal = self._clear_goal(goal)
+        h.goal = goal
         path = self.navgrid.plan((est.x, est.y), (goal.x, goal.y))
         if path is None:
             self._end(h, NavStatus.FAILED, FailureReason.UNREACHABLE, t)
@@ -129,6 +131,27 @@ class SimRobot(RobotPlugin):
         h.deadline = t + timeout
         self.follower.set_path(path, goal)
         return h
+
+    def _clear_goal(self, goal: Pose2D) -> Pose2D:
+        """The goal, moved to the nearest cell within ``goal_blocked`` that keeps the inflation clearance
+        (footprint + margin) from the map, as a Nav2 planner with a goal tolerance would; else unchanged."""
+        ng = self.navgrid
+        keep = self.radius + self.params.safety.margin
+        rows, cols = ng.world_to_cell(np.array([[goal.x, goal.y]]))
+        r0, c0 = int(rows[0]), int(cols[0])
+        if not (0 <= r0 < ng.height and 0 <= c0 < ng.width) or ng.clearance[r0, c0] >= keep:
+            return goal
+        m = int(math.ceil(self.params.safety.goal_blocked / ng.resolution))
+        a, b, c, d = max(0, r0 - m), min(ng.height, r0 + m + 1), max(0, c0 - m), min(ng.width, c0 + m + 1)
+        ok = ng.clearance[a:b, c:d] >= keep
+        if not ok.any():
+            return goal
+        rr, cc = np.nonzero(ok)
+        k = int(np.argmin((rr + a - r0) ** 2 + (cc + c - c0) ** 2))
+        if math.hypot(rr[k] + a - r0, cc[k] + c - c0) * ng.resolution > self.params.safety.goal_blocked:
+            return goal
+        x, y = ng.cell_to_world([rr[k] + a], [cc[k] + c])[0]
+        return Pose2D(float(x), float(y), goal.yaw)
 
     def stop(self) -> None:
         if self._handle is not None:
@@ -232,11 +255,14 @@ class SimRobot(RobotPlugin):
             if self._stuck_count > 2 or not self._replan(t):
                 self._end(h, NavStatus.FAILED, FailureReason.STUCK, t)
             return 0.0, 0.0, 0.0
-        f = self.safety.brake(est, cmd.vx, cmd.vy, math.hypot(h.goal.x - est.x, h.goal.y - est.y))
-        if f > 0.0:
-            self._blocked_since = None
-            return cmd.vx * f, cmd.vy * f, cmd.wz
+        vx, vy = self.local.command(est, cmd.vx, cmd.vy)
         sp = self.params.safety
+        if self.local.blocked_ahead and math.hypot(h.goal.x - est.x, h.goal.y - est.y) <= sp.goal_blocked:
+            self._end(h, NavStatus.SUCCEEDED, None, t)   # as near as the live obstacles let it: the goal moved
+            return 0.0, 0.0, 0.0
+        if vx != 0.0 or vy != 0.0:
+            self._blocked_since = None
+            return vx, vy, cmd.wz
         if self._blocked_since is None:
             self._blocked_since = t
         self._blocked_total += self.sim.dt
@@ -257,7 +283,7 @@ class SimRobot(RobotPlugin):
         nav = self.params.nav
         base = self.sim.static_grid(nav.resolution)
         ng0 = self.navgrid
-        pts = self.safety.obstacle_points(est)
+        pts = self.local.obstacle_points()
         rows, cols = ng0.world_to_cell(np.vstack([pts, [[est.x, est.y], [h.goal.x, h.goal.y]]]))
         m = int(math.ceil(_REPLAN_WINDOW / ng0.resolution))
         r0, r1 = max(0, min(rows[-2:]) - m), min(ng0.height, max(rows[-2:]) + m + 1)
@@ -297,7 +323,7 @@ class SimRobot(RobotPlugin):
         if due_scan:
             self._next_scan = _advance(self._next_scan, 1.0 / lid.rate, t)
             self._scan = self.lidar.scan(b.x, b.y, b.yaw, discs, t)
-            self.safety.set_scan(self._scan, est)
+            self.local.set_scan(self._scan, est)
         if due_frame:
             self._next_frame = _advance(self._next_frame, 1.0 / cam.rate, t)
             dets, frames = self.camera.frame(self.name, (b.x, b.y, b.yaw), est, b.wz, discs, t)
