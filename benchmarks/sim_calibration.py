@@ -15,75 +15,12 @@ from __future__ import annotations
 
 import argparse
 from collections import Counter
-from pathlib import Path
 
 import numpy as np
-import live_bt_sim
-from live_bt_sim.models import default_model
-from live_bt_sim.plugin import create
+from live_bt_sim.calibration import FLOOR, drive, lane_goals, random_goals, robot
 
-from live_bt.clock import SimClock
 from live_bt.geometry import Pose2D
-from live_bt.robot import PluginContext
 from live_bt.world.world_file import load_world
-
-WORLD = Path(live_bt_sim.__file__).parent / "calibration" / "world.yaml"
-
-
-def robot(world, kind: str, seed: int, start: Pose2D):
-    clock = SimClock()
-    ctx = PluginContext(clock=clock, world=world, seed=seed)
-    r = create(kind, default_model(kind), {"start": [start.x, start.y, start.yaw], "people": False}, ctx)
-    return r, ctx.shared["sim_world"], clock
-
-
-def drive(r, sim, clock, goals, length=np.inf, limit=3000.0) -> dict:
-    """Send goals in turn until they run out, ``length`` m are driven, the robot fails or time runs out."""
-    outcomes: Counter = Counter()
-    it = iter(goals)
-    h = None
-    while sim.truth.distance(r.name) < length and clock.now() < limit and r.healthy():
-        if h is None or h.status.done:
-            if h is not None:
-                outcomes[h.status.value if h.reason is None else h.reason.value] += 1
-            g = next(it, None)
-            if g is None:
-                break
-            h = r.navigate(g)
-        clock.advance(0.5)
-    if h is not None and not h.status.done:
-        outcomes["unfinished"] += 1
-    return {"bumped": bool(sim.truth.events_of(r.name, "bumped")), "distance": sim.truth.distance(r.name),
-            "outcomes": outcomes}
-
-
-def random_goals(r, rng):
-    cells = np.argwhere(r.navgrid.free)
-    while True:
-        e = r.pose().pose
-        for _ in range(100):
-            c = cells[rng.integers(len(cells))]
-            xy = r.navgrid.cell_to_world([c[0]], [c[1]])[0]
-            if 2.0 < np.hypot(*(xy - (e.x, e.y))) < 10.0 and r.navgrid.reachable((e.x, e.y), xy):
-                break
-        yield Pose2D(float(xy[0]), float(xy[1]), 0.0)
-
-
-def lane_goals():
-    """Boustrophedon lanes in every room, ends 0.5 m from the room's side walls, via the doors."""
-    for k in range(4):
-        for north in (False, True):
-            x0 = 6.0 * k
-            door_y = 8.0 if north else 6.0
-            inside = 1.0 if north else -1.0
-            yield Pose2D(x0 + 3.0, door_y - 0.8 * inside * -1, 0.0)      # in front of the door, corridor side
-            ys = np.arange(9.5, 13.0, 1.0) if north else np.arange(4.5, 1.0, -1.0)
-            for j, y in enumerate(ys):
-                a, b = (x0 + 0.5 + 0.25, x0 + 6.0 - 0.5 - 0.25)
-                xs = (a, b) if j % 2 == 0 else (b, a)
-                for x in xs:
-                    yield Pose2D(float(x), float(y), 0.0 if x == b else np.pi)
-            yield Pose2D(x0 + 3.0, door_y + 0.8 * inside, 0.0)
 
 
 def main() -> None:
@@ -91,7 +28,7 @@ def main() -> None:
     ap.add_argument("--lengths", type=float, nargs="+", default=[20.0, 40.0, 60.0])
     ap.add_argument("--runs", type=int, default=20)
     args = ap.parse_args()
-    world = load_world(WORLD)
+    world = load_world(FLOOR)
     starts = [Pose2D(1.0, 6.7, 0.0), Pose2D(9.0, 11.0, -1.57), Pose2D(21.0, 3.0, 1.57)]
     total_bumps, total_m = 0, 0.0
     for length in args.lengths:

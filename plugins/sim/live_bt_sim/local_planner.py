@@ -3,7 +3,8 @@
 Like a Nav2 / move_base local costmap, every return of the latest scan is an obstacle, whether the map
 explains it or not; the footprint is inflated by ``margin``. Points are kept in the body frame of the
 scan and carried to the current body frame through the change of the pose estimate (its short-term
-change is good odometry), so the layer does not drift with the estimate.
+change is good odometry), so the layer does not drift with the estimate; what lies in the lidar's blind cone (the 90 deg behind a
+270 deg lidar) is remembered from earlier scans until the scan sees that way again.
 
 The follower asks for a body-frame velocity along u. The planner tries directions d_k = R(delta_k) u
 (delta_k up to ``max_steer``) and sweeps the footprint along each: the disc of radius rho moving along d
@@ -49,8 +50,20 @@ class LocalPlanner:
         self.blocked_ahead = False          # the last command found the way ahead closed
 
     def set_scan(self, scan: LaserScan, est_pose: Pose2D) -> None:
-        self._px, self._py = scan_points(scan.ranges, scan.angle_min, scan.angle_increment, scan.range_min,
-                                         self._reach)
+        """Take a new scan: its points, plus the remembered points that lie in its blind cone.
+
+        What the scan's field of view covers is cleared and re-marked from the scan itself (a costmap's
+        raytrace clearing); what lies behind the lidar keeps the points seen there before, carried by odometry."""
+        px, py = scan_points(scan.ranges, scan.angle_min, scan.angle_increment, scan.range_min, self._reach)
+        if self._scan_pose is not None and len(self._px):
+            qx, qy = self._current_points(est_pose)
+            ang = np.arctan2(qy, qx)
+            half = 0.5 * (scan.angle_max - scan.angle_min)
+            mid = 0.5 * (scan.angle_max + scan.angle_min)
+            blind = np.abs(np.remainder(ang - mid + np.pi, 2 * np.pi) - np.pi) > half
+            keep = blind & (np.hypot(qx, qy) < self._reach)
+            px, py = np.concatenate([px, qx[keep]]), np.concatenate([py, qy[keep]])
+        self._px, self._py = px, py
         self._scan, self._scan_pose = scan, est_pose
 
     def _current_points(self, est_pose: Pose2D) -> tuple[np.ndarray, np.ndarray]:
