@@ -81,7 +81,8 @@ def main() -> None:
     for name in names:
         print(f"{name:>22}: found in {sum(x['found'][name] for x in res)}/{len(res)} runs")
     print(f"false regions per run: median {np.median([x['false'] for x in res]):.0f} "
-          f"(max {max(x['false'] for x in res)}); perception CPU per run {np.median([x['scans_cpu'] for x in res]):.1f} s")
+          f"(max {max(x['false'] for x in res)}); "
+          f"perception CPU per run {np.median([x['scans_cpu'] for x in res]):.1f} s")
     total = sum(sum(x["found"].values()) for x in res)
     print(f"objects_found: {100 * total / (len(res) * len(names)):.0f} %")
 

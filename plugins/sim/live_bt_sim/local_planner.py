@@ -3,8 +3,8 @@
 Like a Nav2 / move_base local costmap, every return of the latest scan is an obstacle, whether the map
 explains it or not; the footprint is inflated by ``margin``. Points are kept in the body frame of the
 scan and carried to the current body frame through the change of the pose estimate (its short-term
-change is good odometry), so the layer does not drift with the estimate; what lies in the lidar's blind cone (the 90 deg behind a
-270 deg lidar) is remembered from earlier scans until the scan sees that way again.
+change is good odometry), so the layer does not drift with the estimate; what lies in the lidar's blind
+cone (the 90 deg behind a 270 deg lidar) is remembered from earlier scans until a scan sees that way again.
 
 The follower asks for a body-frame velocity along u. The planner tries directions d_k = R(delta_k) u
 (delta_k up to ``max_steer``) and sweeps the footprint along each: the disc of radius rho moving along d
