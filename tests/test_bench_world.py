@@ -144,7 +144,7 @@ def test_bad_or_invalid_world_fails_before_any_trial(tmp_path, capsys):
     bad = room_world(tmp_path / "bad", target_size=[0.55])
     assert run(["--world", str(bad), "--out", str(out)]) == 2
     err = capsys.readouterr().err
-    assert re.search(rf"{re.escape(str(bad))}:\d+: 'target_size'", err)        # file:line of the world
+    assert re.search(rf"{re.escape(str(bad))}:\d+:\d+: 'target_size'", err)        # file:line of the world
     assert not out.exists()
 
 
