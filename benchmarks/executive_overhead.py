@@ -9,25 +9,19 @@ Run: .venv/bin/python benchmarks/executive_overhead.py
 from __future__ import annotations
 
 import statistics
-import sys
 import time
-from pathlib import Path
 
 import py_trees
 from py_trees.common import Status
 
-ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT / "tests"))
-
-from executive_fakes import FakeRobot, FakeServer  # noqa: E402
-
-from live_bt.bt.context import RobotContext  # noqa: E402
-from live_bt.clock import SimClock  # noqa: E402
-from live_bt.executive.runtime import RobotRuntime  # noqa: E402
-from live_bt.executive.waypoint_manager import WaypointManager  # noqa: E402
-from live_bt.mission.loader import load_mission  # noqa: E402
-from live_bt.mission.tree_spec import build_tree  # noqa: E402
-from live_bt.robot import NavStatus  # noqa: E402
+from live_bt.bt.context import RobotContext
+from live_bt.clock import SimClock
+from live_bt.executive.runtime import RobotRuntime
+from live_bt.executive.waypoint_manager import WaypointManager
+from live_bt.mission.loader import load_mission
+from live_bt.mission.tree_spec import build_tree
+from live_bt.robot import NavStatus
+from live_bt.testing import FakeRobot, FakeServer
 
 TICKS = 20000
 REPEATS = 7

@@ -6,7 +6,7 @@ map: apartment.vectormap.txt
 # a small suitcase: length x width in metres
 target_size: [0.55, 0.35]
 
-# candidate target locations; difficulty is real geometry (tests/test_apartment_difficulty.py):
+# candidate target locations; difficulty is real geometry (tests/world/test_apartment_difficulty.py):
 # easy = visible from open floor, medium = only from part of a room, hard = only from a few poses.
 # The two hard ones stand in corner pockets behind furniture (the couch and its bookcase; the fridge block
 # and a shelf) that open through a 0.45 m gap, narrower than either robot: no robot enters, so coverage
