@@ -1,0 +1,55 @@
+"""HSR bumps per 100 m of HSR path, per world, from finished bench folders (``live-bt bench --out DIR``).
+
+Reads every trial's result.json below each DIR given; a bump is a robot failure with reason ``bumped``.
+Prints per world and setting: trials, HSR Navigation Failures, bumps, HSR metres, bumps per 100 m; the last line
+is the largest ratio between worlds' bumps per 100 m (``inf`` when one world bumps and another never does).
+Usage: python benchmarks/bumps_per_world.py runs/bench_apartment runs/bench_joydeepb ...
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+from collections import defaultdict
+from pathlib import Path
+
+
+def collect(folder: Path) -> dict[tuple[str, str], dict[str, float]]:
+    out: dict[tuple[str, str], dict[str, float]] = defaultdict(lambda: defaultdict(float))
+    for path in sorted(folder.glob("trials/*/*/result.json")):
+        r = json.loads(path.read_text())
+        cell = out[(r.get("world", "?"), r["setting"])]
+        cell["trials"] += 1
+        cell["nav_failures"] += r.get("failure_mode") == "HSR Navigation Failure"
+        for rob in r["robots"].values():
+            if rob.get("kind") != "a1":
+                cell["metres"] += float(rob["path_length"])
+        cell["bumps"] += sum(f["reason"] == "bumped" for f in r.get("robot_failures", []) if f.get("kind") != "a1")
+    return out
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("folders", nargs="+", type=Path)
+    args = ap.parse_args()
+    per_world: dict[str, list[float]] = defaultdict(lambda: [0.0, 0.0])
+    print(f"{'world':<16} {'setting':<13} {'trials':>6} {'HSR nav fail':>12} {'bumps':>5} {'HSR m':>8} {'/100 m':>7}")
+    for folder in args.folders:
+        for (world, setting), c in sorted(collect(folder).items()):
+            rate = 100 * c["bumps"] / c["metres"] if c["metres"] else float("nan")
+            print(f"{world:<16} {setting:<13} {int(c['trials']):>6} {int(c['nav_failures']):>12} {int(c['bumps']):>5} "
+                  f"{c['metres']:>8.0f} {rate:>7.2f}")
+            per_world[world][0] += c["bumps"]
+            per_world[world][1] += c["metres"]
+    rates = {w: 100 * b / m for w, (b, m) in per_world.items() if m}
+    if not rates:
+        raise SystemExit(f"no finished trials under {', '.join(map(str, args.folders))}")
+    for w, r in rates.items():
+        print(f"{w}: {r:.2f} bumps per 100 m of HSR path")
+    lo, hi = min(rates.values()), max(rates.values())
+    ratio = hi / lo if lo > 0 else (1.0 if hi == 0 else float("inf"))
+    print(f"bumps_per_100m_ratio_across_worlds: {ratio:.2f}")
+
+
+if __name__ == "__main__":
+    main()
