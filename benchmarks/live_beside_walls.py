@@ -18,7 +18,7 @@ from live_bt_sim.calibration import OBJECTS, drive, lane_goals, robot
 
 from live_bt.geometry import Pose2D
 from live_bt.perception.feature_classifier import FeatureClassifier
-from live_bt.perception.region_tracker import RegionTracker
+from live_bt.perception.region_tracker import RegionParams, RegionTracker
 from live_bt.world.loader import load_world
 
 ROOMS = (0, 1, 2, 4)
@@ -74,9 +74,11 @@ def trial(world, seed: int, classifier_params=None, region_params=None) -> dict:
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--runs", type=int, default=5)
+    ap.add_argument("--ltf-distance", type=float, default=None, help="RegionParams.ltf_distance (m) to try")
     args = ap.parse_args()
     world = load_world(OBJECTS)
-    res = [trial(world, seed) for seed in range(args.runs)]
+    regions = None if args.ltf_distance is None else RegionParams(ltf_distance=args.ltf_distance)
+    res = [trial(world, seed, region_params=regions) for seed in range(args.runs)]
     names = list(res[0]["found"])
     for name in names:
         print(f"{name:>22}: found in {sum(x['found'][name] for x in res)}/{len(res)} runs")

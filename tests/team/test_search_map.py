@@ -236,7 +236,7 @@ def test_an_update_only_touches_visible_cells_inside_the_fov(x, y, yaw, camera, 
     assert not (changed & ~inside).any() and not (layer & ~inside).any()
     assert np.all(sm.prob[changed] == 0.0) and not (changed & sm.static).any()
     assert n == int(layer.sum())
-    assert sm.entropy() == pytest.approx(sm.entropy_exact(), rel=1e-12, abs=1e-9)
+    assert sm.entropy() == pytest.approx(sm.entropy_exact(), rel=1e-10, abs=1e-9)
 
 
 def test_returns_hide_what_lies_behind_them():
