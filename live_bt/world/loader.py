@@ -7,6 +7,8 @@ missions are, and every problem is reported as an InputError naming ``file:line:
 Keys: ``name``; ``map``; ``target_size: [length, width]``; ``targets: {NAME: {x, y, yaw|yaw_deg, difficulty}}``
 (or a list with ``name``); ``clutter: [{name, box: {x, y, yaw|yaw_deg, length, width}} | {name, polygon}]``;
 ``people: [{name, route: [[x, y], ...], speed, radius}]``; ``roles`` (optional);
+``map_crop: {x: [xmin, xmax], y: [ymin, ymax]}`` (optional: only the map's part inside the box, the box's
+border added as walls, so a world can be one wing of a large floor map);
 ``initial_conditions: [{name, ROLE: {x, y, yaw|yaw_deg}, ...}]``; ``target_sets: [[NAME, ...], ...]``.
 Angles: ``yaw`` in radians or ``yaw_deg`` in degrees. See missions/apartment/world.yaml.
 """
@@ -26,6 +28,7 @@ from ..maps.occupancy import load_ros_map
 from ..maps.vectormap import VectorMap, load_vectormap
 from ..mission.problems import ValidationFailed
 from .checks import check_geometry, signed_area
+from .crop import CropBox, clip_segments, crop_map
 from .model import DIFFICULTIES, Obstacle, Person, TargetLocation, World, box_polygon
 from .reader import Reader
 
@@ -38,7 +41,7 @@ def shipped_world(name: str = "apartment") -> Path:
     return path
 
 
-_TOP_KEYS = ("name", "description", "map", "target_size", "targets", "clutter", "people", "roles",
+_TOP_KEYS = ("name", "description", "map", "map_crop", "target_size", "targets", "clutter", "people", "roles",
              "initial_conditions", "target_sets")
 
 
@@ -85,7 +88,30 @@ def _read_map(r: Reader, root: YMap, path: Path) -> tuple[Path, VectorMap]:
                     root.loc_of("map"), "map")
     if len(vmap.segments) == 0:
         raise r.err(f"map {map_path.name} has no segments", root.loc_of("map"), "map")
+    if "map_crop" in root:
+        box = _read_crop(r, root)
+        if not len(clip_segments(vmap.segments, box)):
+            xmin, ymin, xmax, ymax = vmap.bounds()
+            raise r.err(f"the box holds no segment of map {map_path.name} (its bounds: x [{xmin:g}, {xmax:g}], "
+                        f"y [{ymin:g}, {ymax:g}])", root.loc_of("map_crop"), "map_crop")
+        vmap = crop_map(vmap, box)
     return map_path, vmap
+
+
+def _read_crop(r: Reader, root: YMap) -> CropBox:
+    """``map_crop: {x: [xmin, xmax], y: [ymin, ymax]}``, each range increasing."""
+    m = r.mapping(root["map_crop"], root.loc_of("map_crop"), "map_crop", allowed=("x", "y"), required=("x", "y"))
+    ranges = []
+    for axis in ("x", "y"):
+        key = f"map_crop.{axis}"
+        s = r.seq(m[axis], m.loc_of(axis), key)
+        if len(s) != 2:
+            raise r.err(f"expected [{axis}min, {axis}max], got {len(s)} value(s)", m.loc_of(axis), key)
+        lo, hi = (r.number(s[j], s.loc_of(j), key) for j in (0, 1))
+        if lo >= hi:
+            raise r.err(f"expected {axis}min < {axis}max, got [{lo:g}, {hi:g}]", m.loc_of(axis), key)
+        ranges.append((lo, hi))
+    return CropBox(*ranges[0], *ranges[1])
 
 
 def _read_size(r: Reader, root: YMap) -> tuple[float, float]:
