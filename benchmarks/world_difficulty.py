@@ -2,7 +2,8 @@
 
 The difficulty rule of docs/worlds.md (live_bt.world.difficulty): per target, the seen area (m^2 of reachable
 floor from which a 4 m camera sees 0.25 m of its outline), the class it gives and the class the world file
-declares, for the given world, or, without one, for the apartment and every suite world (missions/worlds).
+declares, for the given world, or, without one, for the apartment, every suite world (missions/worlds) and every
+world left out of the suite (missions/worlds/excluded).
 
 The fraction of the robots' reachable free space from which a 4 m camera has line of sight to the
 target; the difficulty labels of the world file should order easy > medium > hard.
@@ -26,7 +27,7 @@ import numpy as np
 from live_bt.errors import InputError
 from live_bt.geometry import densify as _densify
 from live_bt.maps.visibility import VisibilityParams, lidar_sightings, location_visibility, visible_fraction
-from live_bt.world.difficulty import RULE, grade_world, suite_world_paths
+from live_bt.world.difficulty import RULE, excluded_world_paths, grade_world, suite_world_paths
 from live_bt.world.loader import load_world, shipped_world
 
 CAMERAS = {"a1": (math.radians(69.0), 0.5, 0.3), "hsr": (math.radians(58.0), 0.3, 0.25)}  # hfov, speed, radius
@@ -83,14 +84,17 @@ def rule_report(world) -> None:
 
 
 def suite_report() -> None:
-    """rule_report for every suite world; a world whose real map is absent is named and skipped."""
-    for path in suite_world_paths():
-        try:
-            world = load_world(path)
-        except InputError as e:
-            print(f"suite world {path.parent.name}: skipped ({e})")
-            continue
-        rule_report(world)
+    """rule_report for every suite world, then every world left out of it (a class missing); a world whose real
+    map is absent is named and skipped."""
+    for label, paths in (("suite world", suite_world_paths()), ("left out of the suite", excluded_world_paths())):
+        for path in paths:
+            try:
+                world = load_world(path)
+            except InputError as e:
+                print(f"{label} {path.parent.name}: skipped ({e})")
+                continue
+            print(f"{label}: {path.parent.name}")
+            rule_report(world)
 
 
 def main() -> None:

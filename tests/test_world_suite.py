@@ -1,5 +1,6 @@
 """The world suite (missions/worlds, docs/worlds.md): 7 locations, 3 initial conditions, 5 target pairs with
-3 easy / 4 medium / 3 hard placements, placed by the placement rule and graded by the one difficulty rule."""
+3 easy / 4 medium / 3 hard placements, placed by the placement rule and graded by the one difficulty rule.
+The worlds left out of the suite (missions/worlds/excluded: a class missing) get every check but the pairs."""
 
 from __future__ import annotations
 
@@ -10,36 +11,67 @@ import pytest
 from conftest import SHARED_DATA
 
 from live_bt.maps.visibility import outline_samples
-from live_bt.world.difficulty import RULE, DifficultyRule, grade_world, suite_world_paths
+from live_bt.world.difficulty import RULE, DifficultyRule, excluded_world_paths, grade_world, suite_world_paths
 from live_bt.world.loader import load_world
 
 PATHS = suite_world_paths()
+EXCLUDED = excluded_world_paths()
+PLACED = PATHS + EXCLUDED
 KINDS = {"Open Floor": 1, "Wall": 2, "Furniture": 1, "Corner": 1, "Slot": 2}
 PAIR_CLASSES = [("easy", "medium"), ("easy", "hard"), ("medium", "hard"), ("easy", "medium"), ("medium", "hard")]
 
 
-@pytest.fixture(scope="module", params=PATHS, ids=[p.parent.name for p in PATHS])
-def world(request):
+def _load(path):
     if not SHARED_DATA.is_dir():
         pytest.skip(f"the suite's real maps are not present at {SHARED_DATA} (only in the project workspace)")
-    return load_world(request.param)
+    return load_world(path)
+
+
+@pytest.fixture(scope="module", params=PATHS, ids=[p.parent.name for p in PATHS])
+def world(request):
+    return _load(request.param)
+
+
+@pytest.fixture(scope="module", params=PLACED, ids=[p.parent.name for p in PLACED])
+def placed(request):
+    return _load(request.param)
+
 
 def test_the_suite_has_worlds():
     assert len(PATHS) >= 1, "missions/worlds has no world"
+    assert len(PLACED) >= 3, "fewer than 3 worlds placed by the rule (suite and left out)"
 
-def test_counts_and_the_placement_mix(world):
-    assert len(world.targets) == 7
-    assert len(world.initial_conditions) == 3 and world.roles == ["a1", "hsr"]
+
+def test_left_out_worlds_lack_a_class(placed):
+    classes = {t.difficulty for t in placed.targets.values()}
+    if placed.path in EXCLUDED:
+        assert classes != {"easy", "medium", "hard"} and not placed.target_sets
+    else:
+        assert classes == {"easy", "medium", "hard"}
+
+
+def test_counts(placed):
+    assert len(placed.targets) == 7
+    assert len(placed.initial_conditions) == 3 and placed.roles == ["a1", "hsr"]
+    assert len(placed.clutter) == 4 and len(placed.people) == 2
+
+
+def test_the_placement_mix(world):
     assert len(world.target_sets) == 5 and all(len(s) == 2 for s in world.target_sets)
     classes = [tuple(world.targets[n].difficulty for n in s) for s in world.target_sets]
     assert classes == PAIR_CLASSES
     placements = Counter(world.targets[n].difficulty for s in world.target_sets for n in s)
     assert placements == {"easy": 3, "medium": 4, "hard": 3}
 
-def test_targets_are_placed_by_the_placement_rule(world):
-    """Kinds by name in the counts of docs/worlds.md; 0.1 m from the lines stood against, open floor 1.2 m clear."""
+def test_targets_are_placed_by_the_placement_rule(placed):
+    """Kinds by name in the counts of docs/worlds.md; 0.1 m from the lines stood against, open floor 1.2 m clear;
+    no two locations within 3 m."""
+    world = placed
     kinds = Counter()
     seg = world.map.segments
+    xy = np.array([[t.x, t.y] for t in world.targets.values()])
+    spacing = np.hypot(*(xy[:, None] - xy[None]).transpose(2, 0, 1)) + 99 * np.eye(len(xy))
+    assert spacing.min() >= 3.0
     for name in world.targets:
         (kind,) = [k for k in KINDS if name.endswith(k)]
         kinds[kind] += 1
@@ -51,8 +83,8 @@ def test_targets_are_placed_by_the_placement_rule(world):
             assert gap == pytest.approx(0.1, abs=0.01), name
     assert kinds == KINDS
 
-def test_declared_difficulty_is_the_rules_measurement(world):
-    grades = grade_world(world)
+def test_declared_difficulty_is_the_rules_measurement(placed):
+    grades = grade_world(placed)
     for name, g in grades.items():
         assert g.measured == g.declared, (name, round(g.seen_area, 2))
 

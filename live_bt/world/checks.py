@@ -20,7 +20,7 @@ _CHECK_RESOLUTION = 0.1
 def check_geometry(r: Reader, root: YMap, world: World) -> None:
     """Poses not inside walls or furniture, targets clear of walls and clutter, routes not through walls."""
     seg = world.map.segments
-    open_floor = _open_floor_test(seg)
+    open_floor = open_floor_test(seg)
     targets_raw = root["targets"]
     for i, (name, t) in enumerate(world.targets.items()):
         ln = targets_raw.loc_of(name) if isinstance(targets_raw, dict) else targets_raw.loc_of(i)
@@ -64,7 +64,7 @@ def check_geometry(r: Reader, root: YMap, world: World) -> None:
             raise r.err(f"the route passes through clutter or a target location near {xy}", route_loc, key)
 
 
-def _open_floor_test(seg: np.ndarray):
+def open_floor_test(seg: np.ndarray):
     """Function (K, 2) -> bool: in the largest free region of the rasterized map, not enclosed by furniture."""
     grid = rasterize(seg, _CHECK_RESOLUTION, padding=0.5)
     free = grid.data == 0

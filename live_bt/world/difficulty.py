@@ -68,4 +68,14 @@ def grade_world(world: World, rule: DifficultyRule = RULE) -> dict[str, Grade]:
 
 def suite_world_paths() -> list[Path]:
     """``missions/worlds/*/world.yaml``: the suite of worlds on real maps graded by this rule, sorted by name."""
-    return sorted((Path(str(resources.files("live_bt.missions"))) / "worlds").glob("*/world.yaml"))
+    return sorted(_worlds_dir().glob("*/world.yaml"))
+
+
+def excluded_world_paths() -> list[Path]:
+    """``missions/worlds/excluded/*/world.yaml``: worlds placed by the rule but left out of the suite (their seven
+    locations lack a class, docs/worlds.md), kept as the record of their placement."""
+    return sorted((_worlds_dir() / "excluded").glob("*/world.yaml"))
+
+
+def _worlds_dir() -> Path:
+    return Path(str(resources.files("live_bt.missions"))) / "worlds"

@@ -48,6 +48,27 @@ _TOP_KEYS = ("name", "description", "map", "map_crop", "target_size", "targets",
 def load_world(path: str | Path) -> World:
     """Read and check a world file; the map path inside it is relative to the world file's folder."""
     path = Path(path)
+    r, root = _read_root(path, required=("map", "target_size", "targets"))
+    map_path, vmap = _read_map(r, root, path)
+    world = World(name=r.field(root, "name", "name", "text", path.parent.name or path.stem),
+                  map=vmap, map_path=map_path, target_size=_read_size(r, root), targets=_read_targets(r, root),
+                  path=path)
+    world.clutter = _read_clutter(r, root)
+    world.people = _read_people(r, root)
+    world.initial_conditions, world.initial_condition_names = _read_initial_conditions(r, root)
+    world.target_sets = _read_target_sets(r, root, world.targets)
+    check_geometry(r, root, world)
+    return world
+
+
+def load_world_map(path: str | Path) -> VectorMap:
+    """Only the map of a world file (cropped by its ``map_crop``): what targets are placed on, before there are any."""
+    path = Path(path)
+    r, root = _read_root(path, required=("map",))
+    return _read_map(r, root, path)[1]
+
+
+def _read_root(path: Path, required: tuple[str, ...]) -> tuple[Reader, YMap]:
     try:
         text = path.read_text()
     except OSError as e:
@@ -59,19 +80,7 @@ def load_world(path: str | Path) -> World:
     r = Reader()
     if root is None:
         raise r.err("empty world file", SourceLocation(str(path), 1, 1), None)
-    root = r.mapping(root, SourceLocation(str(path), 1, 1), "world", allowed=_TOP_KEYS,
-                     required=("map", "target_size", "targets"))
-
-    map_path, vmap = _read_map(r, root, path)
-    world = World(name=r.field(root, "name", "name", "text", path.parent.name or path.stem),
-                  map=vmap, map_path=map_path, target_size=_read_size(r, root), targets=_read_targets(r, root),
-                  path=path)
-    world.clutter = _read_clutter(r, root)
-    world.people = _read_people(r, root)
-    world.initial_conditions, world.initial_condition_names = _read_initial_conditions(r, root)
-    world.target_sets = _read_target_sets(r, root, world.targets)
-    check_geometry(r, root, world)
-    return world
+    return r, r.mapping(root, SourceLocation(str(path), 1, 1), "world", allowed=_TOP_KEYS, required=required)
 
 
 def _read_map(r: Reader, root: YMap, path: Path) -> tuple[Path, VectorMap]:
