@@ -1,0 +1,143 @@
+"""Mission speed on big maps: simulated seconds per CPU second of whole LIVE missions, in process.
+
+For each world (default: the apartment, every world of missions/worlds/, and GDC1 and the Nav2 depot from
+benchmarks/worlds/, which need ../shared/data) and each of its initial conditions (target set 0, seed 0)
+the shipped ``live`` mission (or ``--settings``) runs on that world through ``run_mission``, writing its run
+directory (plots and bag) to a temporary folder. The real-time factor per core is the mission's simulated
+time over the process CPU time of the whole run: set-up (world, grids, plans), the simulation and writing
+the results. The first run of the process also pays imports and numba cache loads; it is a warm-up and is
+repeated. ``worst 30 s`` is the factor of the slowest 30 s window of simulated time (a cliff shows there).
+Median over ``--repeats``; then the cProfile top five of one run per world (its slowest initial condition).
+Goal (issue 12): every LIVE mission on GDC1 and the depot >= 20x real time per core.
+Usage: python benchmarks/mission_realtime.py [--worlds apartment,gdc1,...] [--repeats 3] [--no-profile]
+"""
+
+from __future__ import annotations
+
+import argparse
+import cProfile
+import io
+import pstats
+import statistics
+import tempfile
+import time
+from pathlib import Path
+
+from live_bt.executive.mission_run import run_mission
+from live_bt.mission.loader import load_mission, shipped_missions
+from live_bt.world.loader import load_world
+
+ROOT = Path(__file__).resolve().parents[1]
+WINDOW = 30.0  # s of simulated time per window of the cliff check
+
+
+def default_worlds() -> dict[str, Path]:
+    """World name -> world file: the apartment, the suite worlds, and this benchmark's big maps."""
+    worlds = {"apartment": ROOT / "missions" / "apartment" / "world.yaml"}
+    for folder in (ROOT / "missions" / "worlds", ROOT / "benchmarks" / "worlds"):
+        for path in sorted(folder.glob("*/world.yaml")):
+            worlds[path.parent.name] = path
+    return worlds
+
+
+class CpuWindows:
+    """Progress callback: process CPU time at every WINDOW seconds of simulated time."""
+
+    def __init__(self) -> None:
+        self.marks: list[tuple[float, float]] = [(0.0, time.process_time())]
+
+    def __call__(self, snapshot: dict) -> None:
+        if snapshot["t"] >= self.marks[-1][0] + WINDOW:
+            self.marks.append((snapshot["t"], time.process_time()))
+
+    def worst(self) -> tuple[float, float]:
+        """(factor, window start) of the slowest full window; (inf, 0) for runs shorter than one window."""
+        out = (float("inf"), 0.0)
+        for (t0, c0), (t1, c1) in zip(self.marks[1:], self.marks[2:]):
+            out = min(out, ((t1 - t0) / max(c1 - c0, 1e-9), t0))
+        return out
+
+
+def run_once(mission_path: Path, world: Path, ic: int, profile: cProfile.Profile | None = None) -> dict:
+    """One mission run; CPU time from loading the mission to the written run directory."""
+    windows = CpuWindows()
+    c0 = time.process_time()
+    if profile is not None:
+        profile.enable()
+    with tempfile.TemporaryDirectory() as out:
+        mission = load_mission(mission_path, world_override=world)
+        result = run_mission(mission, seed=0, initial_condition=ic, targets=0, out_dir=out, progress=windows)
+    if profile is not None:
+        profile.disable()
+    cpu = time.process_time() - c0
+    worst, at = windows.worst()
+    return {"sim": float(result["end_time"]), "cpu": cpu, "factor": float(result["end_time"]) / cpu,
+            "worst": worst, "worst_at": at, "end": result.get("end_reason"), "success": result.get("success")}
+
+
+def top_five(profile: cProfile.Profile) -> str:
+    buf = io.StringIO()
+    pstats.Stats(profile, stream=buf).sort_stats("tottime").print_stats(5)
+    lines = buf.getvalue().splitlines()
+    start = next(i for i, line in enumerate(lines) if line.strip().startswith("ncalls"))
+    return "\n".join("    " + line for line in lines[start:start + 6])
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--worlds", default="", help="comma-separated world names or world files (default: all)")
+    ap.add_argument("--settings", default="live", help="comma-separated shipped missions (default: live)")
+    ap.add_argument("--initial-conditions", default="", help="comma-separated indices (default: every one)")
+    ap.add_argument("--repeats", type=int, default=3)
+    ap.add_argument("--no-profile", action="store_true")
+    args = ap.parse_args()
+    known = default_worlds()
+    names = [w for w in args.worlds.split(",") if w] or list(known)
+    worlds = {Path(n).parent.name if n.endswith(".yaml") else n: Path(n) if n.endswith(".yaml") else known[n]
+              for n in names}
+    missing = [n for n, p in worlds.items() if not p.is_file() or not _map_present(p)]
+    for n in missing:
+        print(f"(skipping {n}: its world or map file is missing)")
+        worlds.pop(n)
+    missions = shipped_missions()
+    settings = [s for s in args.settings.split(",") if s]
+    first = next(iter(worlds.values()))
+    run_once(missions[settings[0]], first, 0)  # warm-up: imports, numba caches
+    print(f"{'world':14s} {'setting':12s} {'ic':>2s} {'sim s':>6s} {'cpu s':>6s} {'x real':>7s} "
+          f"{'worst 30 s':>14s}  end")
+    worst_live = float("inf")
+    for name, path in worlds.items():
+        n_ic = len(load_world(path).initial_conditions)
+        ics = [int(i) for i in args.initial_conditions.split(",") if i] or list(range(n_ic))
+        slowest: tuple[float, str, int] | None = None
+        for setting in settings:
+            for ic in ics:
+                runs = [run_once(missions[setting], path, ic) for _ in range(max(1, args.repeats))]
+                factor = statistics.median(r["factor"] for r in runs)
+                r = runs[0]
+                worst = min(x["worst"] for x in runs)
+                w_txt = f"{worst:5.0f}x @{r['worst_at']:4.0f}s" if worst != float("inf") else "-"
+                cpu = statistics.median(x["cpu"] for x in runs)
+                print(f"{name:14s} {setting:12s} {ic:2d} {r['sim']:6.0f} {cpu:6.2f} {factor:6.1f}x {w_txt:>14s}  "
+                      f"{r['end']}", flush=True)
+                if setting.startswith("live"):
+                    worst_live = min(worst_live, factor)
+                if slowest is None or factor < slowest[0]:
+                    slowest = (factor, setting, ic)
+        if slowest is not None and not args.no_profile:
+            prof = cProfile.Profile()
+            run_once(missions[slowest[1]], path, slowest[2], prof)
+            print(f"  cProfile top five, {name} {slowest[1]} ic {slowest[2]} (tottime):\n{top_five(prof)}", flush=True)
+    print(f"mission_realtime_min_live: {worst_live:.1f} x")
+
+
+def _map_present(world: Path) -> bool:
+    try:
+        load_world(world)
+    except Exception:  # noqa: BLE001 - a world whose map is not here is skipped, not an error
+        return False
+    return True
+
+
+if __name__ == "__main__":
+    main()
