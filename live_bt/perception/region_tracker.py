@@ -92,6 +92,7 @@ class RegionParams:
     association_radius: float = 0.6
     min_support: int = 3
     expiry_time: float = 60.0
+    max_regions: int = 400          # regions kept; beyond it the finished go first, then the least supported open
 
     def __post_init__(self) -> None:
         for key in ("pool_radius", "association_radius", "expiry_time", "max_range"):
@@ -103,9 +104,10 @@ class RegionParams:
         if int(self.ltf_scans) != self.ltf_scans or self.ltf_scans < 1:
             raise InputError(f"must be an integer >= 1, got {self.ltf_scans}", key="ltf_scans")
         self.ltf_scans = int(self.ltf_scans)
-        if int(self.min_support) != self.min_support or self.min_support < 1:
-            raise InputError(f"must be an integer >= 1, got {self.min_support}", key="min_support")
-        self.min_support = int(self.min_support)
+        for key in ("min_support", "max_regions"):
+            if int(getattr(self, key)) != getattr(self, key) or getattr(self, key) < 1:
+                raise InputError(f"must be an integer >= 1, got {getattr(self, key)}", key=key)
+            setattr(self, key, int(getattr(self, key)))
 
     @classmethod
     def from_dict(cls, data: dict[str, Any] | None, where: str | None = None) -> RegionParams:
@@ -143,8 +145,59 @@ def _any_within(queries: np.ndarray, points: np.ndarray, radius: float) -> np.nd
     return out
 
 
+class RegionBuckets:
+    """Region ids by the grid cell (side ``cell`` m) their position falls in: the candidates within ``cell``
+    of a point are those of its cell and the eight around it, in order of creation."""
+
+    def __init__(self, cell: float):
+        self.cell = float(cell)
+        self._cells: dict[tuple[int, int], list[str]] = {}
+        self._where: dict[str, tuple[int, int]] = {}
+        self._order: dict[str, int] = {}
+        self._created = 0
+
+    def __len__(self) -> int:
+        return len(self._where)
+
+    def _key(self, x: float, y: float) -> tuple[int, int]:
+        return math.floor(x / self.cell), math.floor(y / self.cell)
+
+    def put(self, rid: str, x: float, y: float) -> None:
+        """Add ``rid`` at (x, y), or move it there."""
+        key = self._key(x, y)
+        old = self._where.get(rid)
+        if old == key:
+            return
+        if old is None:
+            self._order[rid] = self._created
+            self._created += 1
+        else:
+            self._take(rid, old)
+        self._cells.setdefault(key, []).append(rid)
+        self._where[rid] = key
+
+    def drop(self, rid: str) -> None:
+        self._take(rid, self._where.pop(rid))
+        del self._order[rid]
+
+    def _take(self, rid: str, key: tuple[int, int]) -> None:
+        ids = self._cells[key]
+        ids.remove(rid)
+        if not ids:
+            del self._cells[key]
+
+    def near(self, x: float, y: float) -> list[str]:
+        """Ids of every region that may lie within ``cell`` of (x, y), in order of creation."""
+        kx, ky = self._key(x, y)
+        ids = [rid for dx in (-1, 0, 1) for dy in (-1, 0, 1) for rid in self._cells.get((kx + dx, ky + dy), ())]
+        return sorted(ids, key=self._order.__getitem__)
+
+
 class RegionTracker:
-    """Region tracker: feed it classified scans (``update``) or other trackers' regions (``merge``)."""
+    """Region tracker: feed it classified scans (``update``) or other trackers' regions (``merge``).
+
+    At most ``params.max_regions`` regions are kept (``prune``), so a long mission in a cluttered map costs
+    the same per scan as a short one."""
 
     def __init__(self, params: RegionParams | None = None, id_prefix: str = "r"):
         self.params = params or RegionParams()
@@ -153,12 +206,15 @@ class RegionTracker:
         self._next = 0
         self._alias: dict[str, str] = {}             # source region id -> our region id
         self._source_support: dict[str, int] = {}    # latest support reported by each source region
-        self._recent_ltf: deque[np.ndarray] = deque(maxlen=self.params.ltf_scans)  # LTF points per scan
+        # LTF points per scan, each with its KD-tree once a query needed it
+        self._recent_ltf: deque[list] = deque(maxlen=self.params.ltf_scans)
+        # slightly wider than the association radius, so rounding never hides a region in a farther cell
+        self._buckets = RegionBuckets(self.params.association_radius * 1.001)
 
     # ------------------------------------------------------------------ access
     @property
     def regions(self) -> list[InspectionRegion]:
-        """Every region ever made, in id order of creation."""
+        """Every region kept (at most ``max_regions``), in id order of creation."""
         return list(self._regions.values())
 
     def get(self, region_id: str) -> InspectionRegion:
@@ -220,7 +276,7 @@ class RegionTracker:
         expected = getattr(classification, "expected", None)
         if p.use_expected and expected is not None:
             ltf = np.vstack([ltf, expected[np.isfinite(expected[:, 0])]])
-        self._recent_ltf.append(ltf)
+        self._recent_ltf.append([ltf, None])
         if len(pooled) and p.ltf_distance > 0:
             near = self.near_ltf(pooled)
             pooled, counts = pooled[~near], counts[~near]
@@ -230,16 +286,45 @@ class RegionTracker:
         for xy, n in zip(pooled, counts):
             self._add_support(float(xy[0]), float(xy[1]), int(n), now)
         self.retire(camera_seen_fn, now)
+        self.prune()
         return self.offered()
 
     def near_ltf(self, xy: np.ndarray) -> np.ndarray:
-        """Whether each (N, 2) point lies within ``ltf_distance`` of an LTF point of the recent scans."""
-        pts = [a for a in self._recent_ltf if len(a)]
-        if not pts or not len(xy):
-            return np.zeros(len(xy), dtype=bool)
-        d, _ = cKDTree(np.vstack(pts)).query(np.asarray(xy, dtype=np.float64), k=1,
-                                             distance_upper_bound=self.params.ltf_distance)
-        return d <= self.params.ltf_distance
+        """Whether each (N, 2) point lies within ``ltf_distance`` of an LTF point of the recent scans.
+
+        One KD-tree per scan, built the first time a query needs it and kept while the scan is recent."""
+        out = np.zeros(len(xy), dtype=bool)
+        if not len(xy):
+            return out
+        q = np.asarray(xy, dtype=np.float64)
+        r = self.params.ltf_distance
+        for entry in self._recent_ltf:
+            if not len(entry[0]):
+                continue
+            if entry[1] is None:
+                entry[1] = cKDTree(entry[0])
+            d, _ = entry[1].query(q, k=1, distance_upper_bound=r)
+            out |= d <= r
+        return out
+
+    def prune(self) -> list[str]:
+        """Drop regions beyond ``max_regions``: inspected first, then expired (least recently seen first), then
+        the open ones with the least support (oldest first); claimed regions stay. Returns the dropped ids."""
+        excess = len(self._regions) - self.params.max_regions
+        if excess <= 0:
+            return []
+        rank = {RegionState.INSPECTED: 0, RegionState.EXPIRED: 1, RegionState.OPEN: 2}
+        order = sorted((r for r in self._regions.values() if r.state in rank),
+                       key=lambda r: (rank[r.state], r.support if r.state is RegionState.OPEN else 0, r.last_seen))
+        gone = [r.id for r in order[:excess]]
+        dropped = set(gone)
+        for rid in gone:
+            del self._regions[rid]
+            self._buckets.drop(rid)
+        for src in [s for s, rid in self._alias.items() if rid in dropped]:
+            del self._alias[src]
+            self._source_support.pop(src, None)
+        return gone
 
     def retire(self, camera_seen_fn: CameraSeenFn | None, now: float) -> None:
         """Mark live regions seen by a camera as inspected and open ones without support lately as expired."""
@@ -254,9 +339,11 @@ class RegionTracker:
                 r.state = RegionState.EXPIRED
 
     def _nearest(self, x: float, y: float, states: Iterable[RegionState]) -> InspectionRegion | None:
+        """The region in one of ``states`` nearest (x, y) within ``association_radius`` (the latest made on a tie)."""
         states = tuple(states)
         best, best_d = None, self.params.association_radius
-        for r in self._regions.values():
+        for rid in self._buckets.near(x, y):
+            r = self._regions[rid]
             if r.state in states:
                 d = math.hypot(r.x - x, r.y - y)
                 if d <= best_d:
@@ -276,6 +363,7 @@ class RegionTracker:
         r.y += (y - r.y) * n / total
         r.support = total
         r.last_seen = max(r.last_seen, now)
+        self._buckets.put(r.id, r.x, r.y)
         return r
 
     # ------------------------------------------------------------------ team registry
@@ -296,6 +384,7 @@ class RegionTracker:
                                           src.first_seen, src.last_seen)
                 self._next += 1
                 self._regions[target.id] = target
+                self._buckets.put(target.id, target.x, target.y)
             self._alias[src.id] = target.id
             target.sources.add(src.id)
             old = self._source_support.get(src.id, 0)
@@ -306,11 +395,13 @@ class RegionTracker:
                 target.x += (src.x - target.x) * added / total
                 target.y += (src.y - target.y) * added / total
                 target.support = total
+                self._buckets.put(target.id, target.x, target.y)
             target.first_seen = min(target.first_seen, src.first_seen)
             target.last_seen = max(target.last_seen, src.last_seen)
             if _STATE_RANK[RegionState(src.state)] > _STATE_RANK[target.state]:
                 target.state, target.claimed_by = RegionState(src.state), src.claimed_by
             out[src.id] = target.id
+        self.prune()
         return out
 
     # ------------------------------------------------------------------ selection helpers

@@ -55,10 +55,12 @@ class TeamRegion:
 @dataclass
 class RegistryParams:
     """merge_radius: tracker regions closer than this are one team region (m); max_attempts: claims released
-    uninspected before a region is given up (marked no_viewpoint)."""
+    uninspected before a region is given up (marked no_viewpoint); max_regions: team regions kept (beyond it
+    the finished go first, then the least supported open ones)."""
 
     merge_radius: float = 0.6
     max_attempts: int = 2
+    max_regions: int = 400
 
     @classmethod
     def from_dict(cls, data: dict | None) -> RegistryParams:
@@ -66,7 +68,7 @@ class RegistryParams:
 
 
 class RegionRegistry:
-    """Team regions merged from every robot's tracker, with claims."""
+    """Team regions merged from every robot's tracker, with claims; at most ``params.max_regions`` kept."""
 
     def __init__(self, params: RegistryParams | None = None):
         self.params = params or RegistryParams()
@@ -131,6 +133,24 @@ class RegionRegistry:
                 if not any(self._source_alive(s) for s in team.sources):
                     team.state = EXPIRED
             self._source_state[key] = state
+        self.prune()
+
+    def prune(self) -> list[str]:
+        """Drop team regions beyond ``max_regions``: inspected, then expired, then no_viewpoint ones (least
+        recently seen first), then open unclaimed ones with the least support; returns the dropped ids."""
+        excess = len(self._regions) - self.params.max_regions
+        if excess <= 0:
+            return []
+        rank = {INSPECTED: 0, EXPIRED: 1, NO_VIEWPOINT: 2, OPEN: 3}
+        order = sorted((r for r in self._regions.values() if r.state in rank and r.claimed_by is None),
+                       key=lambda r: (rank[r.state], r.support if r.state == OPEN else 0, r.last_seen))
+        gone = {r.id for r in order[:excess]}
+        for rid in gone:
+            del self._regions[rid]
+        for key in [k for k, rid in self._by_source.items() if rid in gone]:
+            del self._by_source[key]
+            self._source_state.pop(key, None)
+        return sorted(gone)
 
     def _source_alive(self, key: tuple[str, str]) -> bool:
         return self._source_state.get(key, OPEN) not in (EXPIRED, INSPECTED)

@@ -37,7 +37,7 @@ from .port import PriorityWaypoint, RegionSighting
 from .region_registry import RegionRegistry, RegistryParams, TeamRegion
 from .search_map import SearchMap, SearchMapParams
 from .seen_area import area_seen, planned_layer
-from .viewpoints import priority_waypoint
+from .viewpoints import ViewCache, priority_waypoint
 
 
 @dataclass
@@ -61,6 +61,7 @@ class ServerConfig:
     plan_seed: int = 0
     distance_reuse: float = 0.5        # a robot's path-distance field is reused while it stays within this (m)
     region_reach: float = 1.0          # a region's path distance is that of the nearest free cell within this (m)
+    offer_candidates: int = 16         # an offer tries the regions nearest by path, at most this many
 
     def __post_init__(self) -> None:
         if self.setting not in SETTINGS:
@@ -74,6 +75,8 @@ class ServerConfig:
             raise InputError("heartbeat_timeout must be > 0", key="heartbeat_timeout")
         if self.grid_resolution <= 0:
             raise InputError("grid_resolution must be > 0", key="grid_resolution")
+        if self.offer_candidates < 1:
+            raise InputError("offer_candidates must be >= 1", key="offer_candidates")
 
     @classmethod
     def from_dict(cls, data: dict[str, Any]) -> ServerConfig:
@@ -130,6 +133,9 @@ class SearchServer:
         self.failures: list[tuple[str, FailureReason, float]] = []
         self.replans: list[tuple[float, list[str]]] = []
         self._dist_cache: dict[str, tuple[tuple[float, float], np.ndarray]] = {}
+        self._pose_field: dict[str, tuple[tuple[float, float], np.ndarray]] = {}   # field from the exact pose
+        self._views = ViewCache()
+        self._failed_offer: dict[str, tuple] = {}   # the available regions an offer to the robot last failed on
 
     # -- plans ------------------------------------------------------------------------------------
     def initial_plans(self) -> dict[str, RobotPlan]:
@@ -258,10 +264,16 @@ class SearchServer:
         candidates = self.registry.available()
         if not candidates:
             return None
+        # which poses view a region does not depend on the robot's pose, nor (within its connected free
+        # space) whether it reaches one: an offer that failed fails again until the regions change
+        key = tuple((r.id, r.x, r.y) for r in candidates)
+        if self._failed_offer.get(robot) == key:
+            return None
         dist = self._path_distances(robot, pose, candidates)
         # nearest first; a region with no reachable cell around it (an object in a pocket no robot enters)
         # comes last but is still tried: a viewpoint outside the pocket may see it
-        for _d, region in sorted(zip(dist, candidates), key=lambda p: p[0]):
+        ranked = sorted(zip(dist, candidates), key=lambda p: p[0])
+        for _d, region in ranked[:self.config.offer_candidates]:
             region.no_viewpoint = False
             view = self._viewpoint_for(region, rec.spec, pose)
             if view is None:
@@ -269,7 +281,9 @@ class SearchServer:
                     self.registry.mark_no_viewpoint(region.id)
                 continue                         # only this robot cannot reach a viewpoint
             self.registry.claim(region.id, robot, self.clock.now())
+            self._failed_offer.pop(robot, None)
             return PriorityWaypoint(region.id, view)
+        self._failed_offer[robot] = tuple((r.id, r.x, r.y) for r in self.registry.available())
         return None
 
     def release_region(self, robot: str, region_id: str, inspected: bool) -> None:
@@ -304,8 +318,24 @@ class SearchServer:
     def _viewpoint_for(self, region: TeamRegion, spec: RobotSpec, pose: Pose2D) -> Pose2D | None:
         """A reachable pose facing the region within camera range with line of sight (None sets
         ``region.no_viewpoint`` when no robot could view it from anywhere)."""
-        return priority_waypoint(region, self.navgrid, spec.camera, self.segments, robot_xy=(pose.x, pose.y),
-                                 **self._viewpoint)
+        xy = (pose.x, pose.y)
+        # whether the robot reaches a viewpoint at all is the same from any pose of its connected free space:
+        # ask the distance field kept for the offer's ranking first, and compute the one from the exact pose
+        # (which ranks the viewpoints) only for a region that passes
+        coarse = self._dist_cache[spec.name][1]
+        if priority_waypoint(region, self.navgrid, spec.camera, self.segments, robot_xy=xy, field=coarse,
+                             cache=self._views, **self._viewpoint) is None:
+            return None
+        return priority_waypoint(region, self.navgrid, spec.camera, self.segments, robot_xy=xy,
+                                 field=self._field_at_pose(spec.name, pose), cache=self._views, **self._viewpoint)
+
+    def _field_at_pose(self, robot: str, pose: Pose2D) -> np.ndarray:
+        """The robot's distance field from exactly ``pose``, computed once per pose (all regions of an offer)."""
+        cached = self._pose_field.get(robot)
+        if cached is None or cached[0] != (pose.x, pose.y):
+            cached = ((pose.x, pose.y), self.navgrid.distance_field(np.array([pose.x, pose.y], dtype=float)))
+            self._pose_field[robot] = cached
+        return cached[1]
 
     # -- robot health -------------------------------------------------------------------------------
     def report_failure(self, robot: str, reason: FailureReason) -> None:

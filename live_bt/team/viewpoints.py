@@ -6,11 +6,16 @@ around the region, inside camera range, facing the region, on a collision-free c
 grid, reachable from the robot, and with an unobstructed line of sight to the region. The candidate
 preferred is the one nearest the robot by path plus a penalty for straying from the preferred standoff.
 A region with no such pose is marked ``no_viewpoint`` and is not offered.
+
+Which candidate poses are collision-free and see the region depends on the static map and the region's
+position only, so a ``ViewCache`` keeps them per region position (the search server holds one for the run);
+only the path lookups depend on the robot.
 """
 
 from __future__ import annotations
 
 import math
+from collections import OrderedDict
 from dataclasses import dataclass
 from typing import Any
 
@@ -86,18 +91,49 @@ def nearest_region(regions, robot_xy, navgrid, camera, segments, params: Viewpoi
 
 
 def priority_waypoint(region, navgrid, camera, segments, robot_xy=None, params: ViewpointParams | None = None,
+                      field: np.ndarray | None = None, cache: ViewCache | None = None,
                       **overrides) -> Pose2D | None:
     """A pose to view ``region`` from (see module doc), or None; ``region.no_viewpoint`` is set when no
     collision-free pose in range has line of sight to it.
 
     With ``robot_xy`` the pose must also be reachable from the robot (None if none is, without flagging
     the region: another robot may reach one) and the nearest by path is preferred; without it, any
-    collision-free pose in line of sight, the one nearest the preferred standoff."""
+    collision-free pose in line of sight, the one nearest the preferred standoff. ``field``: the robot's
+    distance field when the caller has it (``navgrid.distance_field(robot_xy)``); ``cache``: a ViewCache."""
     params = _params(params, overrides)
-    field = None if robot_xy is None else _distance_field(navgrid, np.asarray(robot_xy, dtype=float).reshape(2))
-    found = _best_viewpoint(region, navgrid, camera, segments, params, field)
+    if field is None and robot_xy is not None:
+        field = _distance_field(navgrid, np.asarray(robot_xy, dtype=float).reshape(2))
+    found = _best_viewpoint(region, navgrid, camera, segments, params, field, cache)
     _flag(region, found is None)
     return None if found is None or found is _UNREACHABLE else found[0]
+
+
+class ViewCache:
+    """The collision-free candidate poses in line of sight of a region, by region position and camera range.
+
+    Valid while the navigation grid and the segments stay those of the first use (the static map of a run);
+    at most ``size`` positions are kept, the least recently used dropped first."""
+
+    def __init__(self, size: int = 2048):
+        self.size = size
+        self._views: OrderedDict[tuple, tuple[np.ndarray, np.ndarray, np.ndarray]] = OrderedDict()
+
+    def __len__(self) -> int:
+        return len(self._views)
+
+    def candidates(self, target: np.ndarray, reach: float, navgrid, segments, params: ViewpointParams
+                   ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        key = (float(target[0]), float(target[1]), reach, params.min_standoff, params.rings, params.angles,
+               params.los_margin)
+        got = self._views.get(key)
+        if got is None:
+            got = _candidates(target, reach, navgrid, segments, params)
+            self._views[key] = got
+            if len(self._views) > self.size:
+                self._views.popitem(last=False)
+        else:
+            self._views.move_to_end(key)
+        return got
 
 
 def _params(params: ViewpointParams | None, overrides: dict) -> ViewpointParams:
@@ -117,23 +153,19 @@ def _flag(region, no_viewpoint: bool) -> None:
 _UNREACHABLE = "unreachable"
 
 
-def _best_viewpoint(region, navgrid, camera, segments, params: ViewpointParams, field: np.ndarray | None):
+def _best_viewpoint(region, navgrid, camera, segments, params: ViewpointParams, field: np.ndarray | None,
+                    cache: ViewCache | None = None):
     """(pose, path distance) of the best candidate viewpoint; None when no pose views the region at all,
     _UNREACHABLE when some do but the robot cannot reach any of them."""
     target = np.array([float(region.x), float(region.y)])
     reach = float(camera.max_range) * params.range_fraction
-    lo = min(params.min_standoff, reach)
-    radii = np.linspace(lo, reach, max(1, params.rings)) if reach > lo else np.array([reach])
-    theta = np.arange(params.angles) * (2.0 * math.pi / params.angles)
-    rr, tt = np.meshgrid(radii, theta, indexing="ij")
-    rr, tt = rr.ravel(), tt.ravel()
-    cand = target + np.column_stack([rr * np.cos(tt), rr * np.sin(tt)])
-    ok = _is_free(navgrid, cand)
-    if ok.any():
-        idx = np.flatnonzero(ok)
-        ok[idx[~_line_of_sight(cand[idx], target, segments, params.los_margin)]] = False
+    if cache is None:
+        cand, rr, ok = _candidates(target, reach, navgrid, segments, params)
+    else:
+        cand, rr, ok = cache.candidates(target, reach, navgrid, segments, params)
     if not ok.any():
         return None  # no pose views it, whoever asks
+    ok = ok.copy()
     path = np.zeros(len(cand))
     if field is not None:
         path = _field_at(navgrid, field, cand)
@@ -144,6 +176,23 @@ def _best_viewpoint(region, navgrid, camera, segments, params: ViewpointParams, 
     i = int(np.argmin(cost))
     yaw = math.atan2(target[1] - cand[i, 1], target[0] - cand[i, 0])
     return Pose2D(float(cand[i, 0]), float(cand[i, 1]), yaw), float(path[i])
+
+
+def _candidates(target: np.ndarray, reach: float, navgrid, segments, params: ViewpointParams
+                ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Candidate poses on the standoff rings (K, 2), their ring radius (K,), and which are collision-free
+    with line of sight to the target (K,)."""
+    lo = min(params.min_standoff, reach)
+    radii = np.linspace(lo, reach, max(1, params.rings)) if reach > lo else np.array([reach])
+    theta = np.arange(params.angles) * (2.0 * math.pi / params.angles)
+    rr, tt = np.meshgrid(radii, theta, indexing="ij")
+    rr, tt = rr.ravel(), tt.ravel()
+    cand = target + np.column_stack([rr * np.cos(tt), rr * np.sin(tt)])
+    ok = _is_free(navgrid, cand)
+    if ok.any():
+        idx = np.flatnonzero(ok)
+        ok[idx[~_line_of_sight(cand[idx], target, segments, params.los_margin)]] = False
+    return cand, rr, ok
 
 
 def _line_of_sight(origins: np.ndarray, target: np.ndarray, segments, margin: float) -> np.ndarray:
