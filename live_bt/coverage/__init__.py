@@ -16,7 +16,7 @@ from .oracle import oracle_plan
 from .planner import PlannerOptions, plan_coverage, replan_coverage
 from .routing import RoutingOptions
 from .settings import SETTINGS
-from .team import RobotPlan, RobotSpec, TeamPlan
+from .team import RobotPlan, RobotSpec, TeamPlan, makespan_of
 
 __all__ = ["SETTINGS", "PlannerOptions", "RobotPlan", "RobotSpec", "RoutingOptions", "TeamPlan",
-           "baseline_plan", "oracle_plan", "plan_coverage", "replan_coverage"]
+           "baseline_plan", "makespan_of", "oracle_plan", "plan_coverage", "replan_coverage"]

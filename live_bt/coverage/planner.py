@@ -56,7 +56,8 @@ def plan_coverage(grid, team: list[RobotSpec], setting: str = "lidar_cpp", obser
     """Plan the team's coverage of ``grid`` (an OccupancyGrid) for ``setting`` 'lidar_cpp' or 'visual_cpp'.
 
     ``observed`` (H, W) bool on ``grid`` marks cells already seen (left out); ``seed`` seeds the candidate
-    lattice; ``time_limit`` (s) caps the routing search (default ``options.routing.time_limit``).
+    lattice; ``time_limit`` (s) is the wall-clock budget of a guided routing search (default
+    ``options.routing.time_limit``; the default greedy searches end by solution count, see RoutingOptions).
     Raises InputError on an empty team, a zero speed, a start pose inside an obstacle (unless it is within
     ``snap_start`` metres of free space), an unknown setting.
     """

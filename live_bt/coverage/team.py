@@ -53,6 +53,11 @@ class RobotPlan:
         return self.length / self.speed
 
 
+def makespan_of(plans) -> float:
+    """The time the slowest robot of ``plans`` (name -> RobotPlan) takes to drive its plan (s)."""
+    return max((p.duration for p in plans.values()), default=0.0)
+
+
 @dataclass
 class TeamPlan:
     """Plans for the whole team plus what they achieve.

@@ -14,6 +14,7 @@ from pathlib import Path
 from typing import Any
 
 from ..clock import SimClock, WallClock
+from ..coverage import makespan_of
 from ..geometry import Pose2D
 from ..mission.loader import Mission
 from ..results.result_record import build_result
@@ -53,10 +54,10 @@ class MissionRun:
         self.clock = SimClock() if run["clock"] == "sim" else WallClock()
         self.dt = 1.0 / run["tick_rate"]
         self.perception_period = 1.0 / run["perception_rate"]
-        self.time_limit = run["time_limit"] if time_limit is None else float(time_limit)
         self.plugins = build_robots(choice, plugin_context(choice, self.clock))
         self.server = build_server(choice, self.clock)
-        self.server.initial_plans()
+        plans = self.server.initial_plans()
+        self.time_limit = self.mission.time_limit(makespan_of(plans)) if time_limit is None else float(time_limit)
         self.log = RunLog(self.world)
         team_poses: dict[str, Pose2D] = {}          # each runtime's latest pose, for its teammates' trackers
         self.runtimes: list[RobotRuntime] = [

@@ -34,9 +34,14 @@ def check_value(param: Param, value: Any, loc: SourceLocation, key: str, problem
     t = param.type
     if t == "any":
         return value
+    if t in ("float", "int") and isinstance(value, str) and value in param.choices:
+        return value          # a number param that also takes a word (time_limit: auto)
     if t == "float":
         if isinstance(value, bool) or not isinstance(value, int | float) or not math.isfinite(value):
-            problems.add(f"expected a number, got {_type_name(value)} ({value!r})", loc, key)
+            words = "".join(f" or '{c}'" for c in param.choices)
+            hint = suggest(value, param.choices) if isinstance(value, str) and param.choices else ""
+            problems.add(f"expected a number{words}, got {_type_name(value)} ({value!r}).{hint}".rstrip("."), loc,
+                         key)
             return None
         value = float(value)
     elif t == "int":

@@ -33,6 +33,8 @@ def _default(p: Param) -> str:
 def _type(p: Param) -> str:
     if p.type == "choice":
         return " \\| ".join(f"`{c}`" for c in p.choices)
+    if p.type in ("float", "int") and p.choices:
+        return " \\| ".join([p.type, *(f"`{c}`" for c in p.choices)])
     return {"str_list": "list of str", "any": "see below"}.get(p.type, p.type)
 
 

@@ -58,6 +58,23 @@ class Mission:
     def robot(self, name: str) -> RobotEntry:
         return next(r for r in self.team if r.name == name)
 
+    @property
+    def auto_time_limit(self) -> bool:
+        """``run.time_limit: auto``: the limit follows the team plan (``time_limit``)."""
+        return self.run["time_limit"] == AUTO
+
+    def time_limit(self, makespan: float) -> float:
+        """Seconds of mission time the run may take: ``run.time_limit``, or for ``auto`` the larger of
+        AUTO_FLOOR and AUTO_FACTOR x the team plan's ``makespan`` + AUTO_MARGIN (room for priority visits
+        and recoveries: a plan longer than the limit could never be finished)."""
+        if self.auto_time_limit:
+            return max(AUTO_FLOOR, AUTO_FACTOR * float(makespan) + AUTO_MARGIN)
+        return float(self.run["time_limit"])
+
+
+AUTO = "auto"
+AUTO_FLOOR, AUTO_FACTOR, AUTO_MARGIN = 900.0, 1.5, 60.0
+
 
 OWN_KEYS = ("name", "description")
 

@@ -59,7 +59,9 @@ SERVER: dict[str, Param] = {
 }
 
 RUN: dict[str, Param] = {
-    "time_limit": Param("float", 900.0, "seconds of mission time before the run stops", minimum=0.0),
+    "time_limit": Param("float", 900.0, "seconds of mission time before the run stops, or `auto`: "
+                                        "max(900, 1.5 x the team plan's makespan + 60)", minimum=0.0,
+                        choices=("auto",)),
     "tick_rate": Param("float", 10.0, "behavior-tree ticks per second of mission time", minimum=0.1),
     "perception_rate": Param("float", 5.0, "localization steps per second (perception, server, priority offers)",
                              minimum=0.1),
@@ -129,6 +131,8 @@ def param_schema(param: Param) -> dict[str, Any]:
         s = {}
     if param.minimum is not None:
         s["minimum"] = param.minimum
+    if t in ("float", "int") and param.choices:   # a number, or one of these words
+        s = {"anyOf": [s, {"type": "string", "enum": list(param.choices)}]}
     if param.doc:
         s["description"] = param.doc
     if not param.required and param.default is not None and not isinstance(param.default, dict | list):

@@ -24,6 +24,7 @@ from pathlib import Path
 
 from ..cli_args import add_mission_arg, add_robot_arg, plugin_overrides
 from ..clock import SimClock, WallClock
+from ..coverage import makespan_of
 from ..errors import LiveBtError
 from ..executive.assembly import (
     RunChoice,
@@ -109,6 +110,16 @@ def _wait_clock(args, clock) -> None:
         raise LiveBtError(f"no /clock within {args.wait:.0f} s: start `live-bt sim-ros` (or use --clock wall)")
 
 
+def _time_limit(args, choice: RunChoice, plans=None) -> float:
+    """``--time-limit``, else the mission's; ``auto`` follows the team plan, which a robot or sim-ros process
+    computes as the server does (same mission, seed and planner) since it only receives its own plan."""
+    if args.time_limit is not None:
+        return float(args.time_limit)
+    if choice.mission.auto_time_limit and plans is None:
+        plans = build_server(choice, SimClock()).initial_plans()
+    return choice.mission.time_limit(makespan_of(plans) if plans else 0.0)
+
+
 def cmd_server(args, stop) -> int:
     from .ros_node import RosNode  # rclpy: imported only when a command runs
     from .server_node import ServerNode
@@ -123,7 +134,7 @@ def cmd_server(args, stop) -> int:
         node = ServerNode(server, ros, run_log=log)      # every entity exists before the node spins
         ros.start()
         _wait_clock(args, clock)
-        limit = choice.mission.run["time_limit"] if args.time_limit is None else args.time_limit
+        limit = _time_limit(args, choice, server.initial_plans())
         _say("server", f"mission '{choice.mission.name}': team {list(server.robots)}, targets {choice.targets}")
         reason, announced = None, set()
         while reason is None:
@@ -210,7 +221,7 @@ def cmd_robot(args, stop) -> int:
         ctx = rt.ctx
         run = mission.run
         dt, period = 1.0 / run["tick_rate"], 1.0 / run["perception_rate"]
-        limit = run["time_limit"] if args.time_limit is None else args.time_limit
+        limit = _time_limit(args, choice)
         _say("robot", f"{name}: plan of {len(remote.plan_for(name).waypoints)} waypoints; running")
         next_perception, state = clock.now(), None
         while True:
@@ -257,7 +268,7 @@ def cmd_sim_ros(args, stop) -> int:
         _say("sim-ros", f"serving {list(world.robots)} under /<robot>/...; waiting for the server and the robots")
         if not world.wait_for_team(args.wait):
             raise LiveBtError(f"the search server and robot processes did not appear within {args.wait:.0f} s")
-        limit = choice.mission.run["time_limit"] if args.time_limit is None else args.time_limit
+        limit = _time_limit(args, choice)
         _say("sim-ros", f"everyone is here: sim time runs at {args.speed:g}x")
         reason = world.run(limit, should_stop=stop)
         _say("sim-ros", f"{reason.replace('_', ' ')} at t = {world.clock.now():.1f} s (waited "
