@@ -40,6 +40,21 @@ class InputError(LiveBtError):
         super().__init__(f"{prefix}{keypart}{message}")
 
 
+class ValidationFailed(LiveBtError):
+    """One or more problems found in a mission, world or YAML file; ``errors`` lists each InputError in file order."""
+
+    def __init__(self, errors: list[InputError]):
+        self.errors = sorted(errors, key=_order)
+        n = len(self.errors)
+        lines = [f"{n} problem{'s' if n != 1 else ''} found:"] + [f"  {e}" for e in self.errors]
+        super().__init__("\n".join(lines))
+
+
+def _order(err: InputError) -> tuple:
+    loc = err.location or SourceLocation("")
+    return (loc.file, loc.line, loc.column, str(err))
+
+
 class MapFormatError(InputError):
     """A map file that cannot be read (missing, truncated, non-numeric, wrong columns, bad image)."""
 

@@ -13,7 +13,7 @@ from typing import Any
 
 import yaml
 
-from .errors import InputError, SourceLocation
+from .errors import InputError, SourceLocation, ValidationFailed
 
 SCALAR_TAGS = {f"tag:yaml.org,2002:{t}" for t in ("str", "int", "float", "bool", "null", "timestamp")}
 
@@ -161,7 +161,5 @@ def parse_located(text: str, file: str) -> Any:
     builder = _Builder(file)
     data = builder.build(node)
     if builder.errors:
-        from .mission.problems import ValidationFailed  # live_bt.mission imports this module: no top-level cycle
-
         raise ValidationFailed(builder.errors)
     return data

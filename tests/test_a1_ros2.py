@@ -193,7 +193,7 @@ def test_quaternion_yaw_and_config_errors():
 def test_missing_rclpy_says_what_to_install(monkeypatch):
     import sys
 
-    from live_bt_a1.base_adapter import make_adapter
+    from live_bt_a1.adapters import make_adapter
 
     monkeypatch.setitem(sys.modules, "rclpy", None)  # import rclpy now raises ImportError
     with pytest.raises(ImportError, match=r"pip install 'live-bt\[ros\]'"):

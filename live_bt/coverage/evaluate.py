@@ -5,6 +5,7 @@ travel), as the robots see while they follow the plan."""
 from __future__ import annotations
 
 import math
+import time
 
 import numpy as np
 
@@ -54,8 +55,6 @@ def covered_mask(prob: Problem, plans: dict[str, RobotPlan], kind: str, sweep: b
 def team_plan(prob: Problem, plans: dict[str, RobotPlan], kind: str, setting: str, t0: float,
               notes: list[str] | None = None) -> TeamPlan:
     """Summarise plans: makespan, total length, coverage of the target cells, what stays unreachable."""
-    import time
-
     covered = covered_mask(prob, plans, kind)
     n_target = int(prob.target.sum())
     hit = covered & prob.target

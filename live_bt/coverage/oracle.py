@@ -20,7 +20,7 @@ import numpy as np
 from ..errors import InputError
 from ..geometry import Pose2D
 from .los import visible_cells
-from .problem import Problem, build_problem
+from .problem import Problem, assemble_plan, build_problem, leg_tables
 from .routing import RoutingOptions, solve_with_groups
 from .team import RobotPlan, RobotSpec, TeamPlan
 
@@ -196,8 +196,6 @@ def _plan_from_nodes(prob, robot, layers, seq, pts) -> RobotPlan:
 
 def _grouped(prob, views, todo, pts, objective, seed, time_limit) -> dict[str, RobotPlan]:
     """Many targets: OR-Tools over up to 12 sampled viewing cells per target, one visit per target."""
-    from .problem import assemble_plan, leg_tables
-
     rng = np.random.default_rng(seed)
     cells, group = [], []
     for t in todo:  # viewing cells as (row, col): node ids differ between robots' graphs

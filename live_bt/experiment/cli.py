@@ -7,6 +7,7 @@ import argparse
 import functools
 import os
 import shlex
+import subprocess
 import sys
 import time
 from pathlib import Path
@@ -14,6 +15,7 @@ from pathlib import Path
 from ..errors import LiveBtError
 from .harness import SETTINGS, run_bench, run_mission_trial, trial_grid
 from .inputs import BenchInputs, claim_out_dir, identity
+from .oracle import fill_oracle
 from .report import write_report
 
 QUICK = {"initial_conditions": [0], "target_sets": [0, 1], "seeds": 1}
@@ -56,8 +58,6 @@ def build_parser() -> argparse.ArgumentParser:
 
 def code_version() -> str | None:
     """The git commit the bench ran on (with "+dirty" when the tree had local changes), if known."""
-    import subprocess
-
     root = Path(__file__).resolve().parents[2]
     try:
         head = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=root, capture_output=True, text=True,
@@ -72,8 +72,6 @@ def code_version() -> str | None:
 def default_oracle(out_dir: Path, inputs: BenchInputs):
     """Fill in each trial's oracle length (live_bt.coverage.oracle_plan), warning instead of failing."""
     def annotate(results: list[dict]) -> None:
-        from .oracle import fill_oracle
-
         try:
             fill_oracle(out_dir, results, inputs)
         except Exception as exc:  # noqa: BLE001 - a missing oracle must not lose the bench

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import csv
 import io
+import json
 import multiprocessing as mp
 import os
 import sys
@@ -22,6 +23,7 @@ from pathlib import Path
 from typing import Any
 
 from ..coverage.settings import SETTINGS as PLANNER_SETTINGS
+from ..executive.mission_run import run_mission
 from ..results.atomic import is_complete, mark_complete, write_json, write_text
 from .inputs import BenchInputs
 
@@ -62,15 +64,11 @@ def run_mission_trial(trial: Trial, trial_dir: Path, inputs: BenchInputs, bag: b
     reach the simulation; ``bag`` / ``plots`` choose which run outputs are written (bags are off by
     default: they cost more time than the plots and a bench does not read them).
     """
-    from ..executive.mission_run import run_mission
-
     return run_mission(inputs.load(trial.setting), seed=trial.seed, initial_condition=trial.initial_condition,
                        targets=trial.target_set, out_dir=trial_dir, bag=bag, plots=plots)
 
 
 def _load_result(trial_dir: Path) -> dict | None:
-    import json
-
     p = trial_dir / RESULT_FILE
     if not (is_complete(trial_dir) and p.is_file()):
         return None

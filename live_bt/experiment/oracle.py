@@ -11,8 +11,10 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+from ..coverage import RobotSpec, oracle_plan
 from ..mission.loader import Mission
 from ..results.atomic import write_json
+from ..world.loader import load_world
 from .inputs import BenchInputs
 
 CACHE = "oracle.json"
@@ -20,12 +22,8 @@ CACHE = "oracle.json"
 
 def oracle_length(mission: Mission, initial_condition: int, target_set: int, seed: int = 0) -> float:
     """Total length (m) of the oracle team plan for one initial condition and target set of the mission's world."""
-    from ..coverage import RobotSpec, oracle_plan
-
     world = mission.world
     if world is None:
-        from ..world.loader import load_world
-
         world = mission.world = load_world(mission.world_path)
     grid = world.static_grid(float(mission.server["grid_resolution"]))
     starts = world.initial_conditions[initial_condition]

@@ -331,7 +331,7 @@ def read_ros_map_yaml(yaml_path: str | Path) -> RosMapMeta:
 
 def read_png(path: str | Path) -> tuple[np.ndarray, np.ndarray | None]:
     """Grey shade (H, W) in 0..1 (mean of the colour channels) and alpha (or None) of a PNG, top row first."""
-    from matplotlib.image import imread
+    from matplotlib.image import imread  # matplotlib: about a second to import, only PNG map images need it
 
     try:
         img = np.asarray(imread(str(path), format="png"), dtype=float)

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
+from ..errors import ValidationFailed
 from .loader import Mission, RobotEntry, load_mission, resolve_mission, shipped_missions
-from .problems import ValidationFailed
 
 __all__ = ["Mission", "RobotEntry", "ValidationFailed", "load_mission", "resolve_mission", "shipped_missions"]

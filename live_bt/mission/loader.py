@@ -14,14 +14,18 @@ from importlib import resources
 from pathlib import Path
 from typing import Any
 
-from ..errors import InputError, LiveBtError, SourceLocation
+from ..errors import InputError, LiveBtError, SourceLocation, ValidationFailed
 from ..fields import Param
 from ..located import YList, YMap, load_located, location_of
 from ..paths import display_path
+from ..perception.feature_classifier import ClassifierParams
+from ..perception.region_tracker import RegionParams
 from ..plugins import installed_plugins, load_plugin
 from ..robot import RobotModel
+from ..team.region_registry import RegistryParams
+from ..world.loader import load_world
 from .checks import check_mapping
-from .problems import Problems, ValidationFailed, suggest
+from .problems import Problems, suggest
 from .schema import CAMERA, LIDAR, LIVE, MODEL, PLANNER, ROBOT, RUN, SERVER, TOP
 from .tree_spec import TreeDecl, parse_tree
 
@@ -219,22 +223,9 @@ def _check_with(builder, data: dict, loc: SourceLocation, key: str, problems: Pr
 def _check_section_params(live: dict, server: dict, data: YMap, problems: Problems) -> None:
     """Hand LIVE / server parameter mappings to their owners' from_dict so a typo fails before the first tick."""
     live_map, server_map = data.get("live"), data.get("server")
-    checks = []
-    try:
-        from ..perception.feature_classifier import ClassifierParams
-        checks.append((ClassifierParams.from_dict, live.get("classifier"), live_map, "live.classifier"))
-    except ImportError:
-        pass
-    try:
-        from ..perception.region_tracker import RegionParams
-        checks.append((RegionParams.from_dict, live.get("regions"), live_map, "live.regions"))
-    except ImportError:
-        pass
-    try:
-        from ..team.region_registry import RegistryParams
-        checks.append((RegistryParams.from_dict, server.get("regions"), server_map, "server.regions"))
-    except ImportError:
-        pass
+    checks = [(ClassifierParams.from_dict, live.get("classifier"), live_map, "live.classifier"),
+              (RegionParams.from_dict, live.get("regions"), live_map, "live.regions"),
+              (RegistryParams.from_dict, server.get("regions"), server_map, "server.regions")]
     for builder, value, parent, key in checks:
         if value:
             sub = key.split(".", 1)[1]
@@ -242,10 +233,6 @@ def _check_section_params(live: dict, server: dict, data: YMap, problems: Proble
 
 
 def _check_world(mission: Mission, wloc: SourceLocation, problems: Problems) -> None:
-    try:
-        from ..world.loader import load_world
-    except ImportError:
-        return
     try:
         world = load_world(mission.world_path)
     except ValidationFailed as exc:

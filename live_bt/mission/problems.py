@@ -9,7 +9,7 @@ from __future__ import annotations
 from collections.abc import Iterable
 from difflib import get_close_matches
 
-from ..errors import InputError, LiveBtError, SourceLocation
+from ..errors import InputError, SourceLocation, ValidationFailed
 
 
 def suggest(word: str, valid: Iterable[str]) -> str:
@@ -21,21 +21,6 @@ def suggest(word: str, valid: Iterable[str]) -> str:
     if valid and len(valid) <= 12:
         return f" Valid: {', '.join(valid)}."
     return ""
-
-
-class ValidationFailed(LiveBtError):
-    """One or more problems found while loading a mission; ``errors`` lists each InputError in file order."""
-
-    def __init__(self, errors: list[InputError]):
-        self.errors = sorted(errors, key=_order)
-        n = len(self.errors)
-        lines = [f"{n} problem{'s' if n != 1 else ''} found:"] + [f"  {e}" for e in self.errors]
-        super().__init__("\n".join(lines))
-
-
-def _order(err: InputError) -> tuple:
-    loc = err.location or SourceLocation("")
-    return (loc.file, loc.line, loc.column, str(err))
 
 
 class Problems:

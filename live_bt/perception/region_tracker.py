@@ -32,6 +32,7 @@ from scipy.spatial import cKDTree
 
 from ..dataclass_mapping import dataclass_from_mapping
 from ..errors import InputError
+from ..team.viewpoints import nearest_region, priority_waypoint
 from .feature_classifier import LTF, STF, Classification
 
 
@@ -316,11 +317,7 @@ class RegionTracker:
     # ------------------------------------------------------------------ selection helpers
     def nearest_region(self, robot_xy, navgrid, camera, segments, **kwargs):
         """The open region nearest by path for a robot, with its priority waypoint (region_selection)."""
-        from ..team.viewpoints import nearest_region
-
         return nearest_region(self.open_regions(), robot_xy, navgrid, camera, segments, **kwargs)
 
     def priority_waypoint(self, region, navgrid, camera, segments, **kwargs):
-        from ..team.viewpoints import priority_waypoint
-
         return priority_waypoint(region, navgrid, camera, segments, **kwargs)

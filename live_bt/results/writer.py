@@ -31,7 +31,7 @@ def write_run(out_dir: str | os.PathLike, run_log: RunLog, result: dict, world: 
         run_log.set_world(world)
     files = {"result": RESULT_FILE}
     if plots:
-        from .plots import plot_entropy, plot_trajectory
+        from .plots import plot_entropy, plot_trajectory  # matplotlib: about a second, runs without plots skip it
 
         plot_trajectory(out / TRAJECTORY_PNG, run_log, result)
         plot_entropy(out / ENTROPY_PNG, run_log, result)
@@ -48,7 +48,7 @@ def write_run(out_dir: str | os.PathLike, run_log: RunLog, result: dict, world: 
 
 def write_bag_atomically(bag_dir: Path, run_log: RunLog) -> Path:
     """Build the bag in a temporary sibling directory, then swap it into place."""
-    from .bag_writer import write_bag
+    from .bag_writer import write_bag  # rosbags: 0.1-0.3 s to import, runs without a bag skip it
 
     tmp_parent = Path(tempfile.mkdtemp(prefix=f".{bag_dir.name}.", dir=bag_dir.parent))
     try:

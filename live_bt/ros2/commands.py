@@ -43,6 +43,11 @@ from ..plugins import load_plugin
 from ..results.result_record import build_result
 from ..results.run_log import RunLog
 from ..results.writer import write_run
+from .remote_server import RemoteServer
+from .ros_clock import RosClock
+from .ros_node import RosNode, require_rclpy
+from .server_node import ServerNode
+from .sim_bridge import SimRosWorld
 
 
 def _common(p: argparse.ArgumentParser) -> None:
@@ -97,8 +102,6 @@ def _say(cmd: str, text: str) -> None:
 
 
 def _clock(args, choice: RunChoice, ros):
-    from .ros_clock import RosClock  # rclpy: imported only when a command runs
-
     use_ros = args.clock == "ros" or (args.clock == "auto" and choice.mission.run["clock"] == "sim")
     return RosClock(ros) if use_ros else WallClock()
 
@@ -110,9 +113,6 @@ def _wait_clock(args, clock) -> None:
 
 
 def cmd_server(args, stop) -> int:
-    from .ros_node import RosNode  # rclpy: imported only when a command runs
-    from .server_node import ServerNode
-
     choice = choose_run(args.mission, args.seed, args.initial_condition, args.targets)
     ros = RosNode("live_bt_search_server")
     try:
@@ -180,9 +180,6 @@ def _robot_plugin(entry: RobotEntry) -> tuple[str, dict | None]:
 
 
 def cmd_robot(args, stop) -> int:
-    from .remote_server import RemoteServer
-    from .ros_node import RosNode  # rclpy: imported only when a command runs
-
     choice = choose_run(args.mission, args.seed, args.initial_condition, args.targets, plugin_overrides(args.robot))
     mission, name = choice.mission, args.name
     entry = next((e for e in mission.team if e.name == name), None)
@@ -239,9 +236,6 @@ def cmd_robot(args, stop) -> int:
 
 
 def cmd_sim_ros(args, stop) -> int:
-    from .ros_node import RosNode  # rclpy: imported only when a command runs
-    from .sim_bridge import SimRosWorld
-
     choice = choose_run(args.mission, args.seed, args.initial_condition, args.targets, plugin_overrides(args.robot))
     simulated = [e for e in choice.mission.team if load_plugin(e.plugin).simulated]
     if not simulated:
@@ -275,8 +269,6 @@ def main(cmd: str, argv: list[str]) -> int:
     if cmd not in handlers:
         raise LiveBtError(f"unknown ROS 2 command '{cmd}' (expected one of {sorted(handlers)})")
     args = _parser(cmd).parse_args(argv)
-    from .ros_node import require_rclpy  # rclpy: imported only when a command runs
-
     require_rclpy()
     try:
         return handlers[cmd](args, _Stop())

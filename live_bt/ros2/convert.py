@@ -36,6 +36,7 @@ class BadMessage(ValueError):
 
 # -- time and poses --------------------------------------------------------------------------------
 def time_msg(t: float):
+    # ROS messages: imported on use, so live_bt imports without ROS
     from builtin_interfaces.msg import Time
 
     t = max(0.0, float(t))
@@ -56,6 +57,7 @@ def _finite(*vals: float) -> bool:
 
 
 def pose_msg(pose: Pose2D):
+    # ROS messages: imported on use, so live_bt imports without ROS
     from geometry_msgs.msg import Pose
 
     m = Pose()
@@ -76,6 +78,7 @@ def pose_from_msg(msg) -> Pose2D:
 
 
 def pose_stamped(pose: Pose2D, stamp: float, frame_id: str = "map"):
+    # ROS messages: imported on use, so live_bt imports without ROS
     from geometry_msgs.msg import PoseStamped
 
     m = PoseStamped()
@@ -86,6 +89,7 @@ def pose_stamped(pose: Pose2D, stamp: float, frame_id: str = "map"):
 
 def pose_with_covariance(pose: Pose2D, stamp: float, frame_id: str = "map", std_xy: float = 0.05,
                          std_yaw: float = 0.05):
+    # ROS messages: imported on use, so live_bt imports without ROS
     from geometry_msgs.msg import PoseWithCovarianceStamped
 
     m = PoseWithCovarianceStamped()
@@ -105,6 +109,7 @@ def check_frame(header, frame_id: str) -> None:
 
 # -- scans -------------------------------------------------------------------------------------------
 def laserscan_msg(scan: LaserScan, stamp: float | None = None):
+    # ROS messages: imported on use, so live_bt imports without ROS
     from sensor_msgs.msg import LaserScan as ScanMsg
 
     m = ScanMsg()
@@ -149,6 +154,7 @@ class ReceivedPlan:
 
 def path_msg(plan: Any, stamp: float, frame_id: str = "map"):
     """A RobotPlan's waypoints as nav_msgs/Path (the waypoints are what the waypoint manager follows)."""
+    # ROS messages: imported on use, so live_bt imports without ROS
     from nav_msgs.msg import Path
 
     m = Path()
@@ -170,6 +176,7 @@ def plan_from_path(msg, frame_id: str = "map", max_poses: int = 100_000) -> Rece
 
 def occupancy_grid_msg(data: np.ndarray, resolution: float, origin: Pose2D, stamp: float, frame_id: str = "map"):
     """int8 (H, W) grid (row 0 at the origin, -1 unknown) as nav_msgs/OccupancyGrid."""
+    # ROS messages: imported on use, so live_bt imports without ROS
     from nav_msgs.msg import OccupancyGrid
 
     data = np.asarray(data)
@@ -193,6 +200,7 @@ def grid_from_msg(msg) -> tuple[np.ndarray, float, Pose2D]:
 
 # -- markers ---------------------------------------------------------------------------------------
 def _marker(kind: int, ns: str, mid: int, stamp: float, frame_id: str):
+    # ROS messages: imported on use, so live_bt imports without ROS
     from visualization_msgs.msg import Marker
 
     m = Marker()
@@ -205,6 +213,7 @@ def _marker(kind: int, ns: str, mid: int, stamp: float, frame_id: str):
 
 
 def fov_markers(fovs: list[FoV], stamp: float, frame_id: str = "map"):
+    # ROS messages: imported on use, so live_bt imports without ROS
     from geometry_msgs.msg import Point
     from visualization_msgs.msg import Marker, MarkerArray
 
@@ -259,6 +268,7 @@ REGION_STATES = ("open", "claimed", "inspected", "expired", "no_viewpoint")
 
 
 def region_markers(regions: list, stamp: float, frame_id: str = "map"):
+    # ROS messages: imported on use, so live_bt imports without ROS
     from visualization_msgs.msg import Marker, MarkerArray
 
     out = MarkerArray()
@@ -296,6 +306,7 @@ def regions_from_markers(msg, frame_id: str = "map") -> list[RegionReport]:
 
 
 def detection_markers(detections: list[Detection], frame_id: str = "map"):
+    # ROS messages: imported on use, so live_bt imports without ROS
     from visualization_msgs.msg import Marker, MarkerArray
 
     out = MarkerArray()
@@ -333,6 +344,7 @@ def detections_from_markers(msg, stamp: float | None = None, robot: str | None =
 
 
 def priority_marker(seq: int, region_id: str | None, pose: Pose2D | None, stamp: float, frame_id: str = "map"):
+    # ROS messages: imported on use, so live_bt imports without ROS
     from visualization_msgs.msg import Marker
 
     m = _marker(Marker.ARROW, "priority_waypoint", seq, stamp, frame_id)

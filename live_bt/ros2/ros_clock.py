@@ -11,15 +11,15 @@ import time
 
 from ..clock import Clock
 from ..errors import LiveBtError
+from .convert import time_from_msg
 
 
 class RosClock(Clock):
     """See the module docstring; ``ros`` is a started live_bt.ros2.ros_node.RosNode."""
 
     def __init__(self, ros, topic: str = "/clock", stall_timeout: float = 20.0):
+        # ROS messages: imported on use, so live_bt imports without ROS
         from rosgraph_msgs.msg import Clock as ClockMsg
-
-        from .convert import time_from_msg
 
         self._t: float | None = None
         self._wall = time.monotonic()

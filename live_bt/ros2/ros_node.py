@@ -16,6 +16,7 @@ from . import INSTALL_HINT, RosUnavailableError
 def require_rclpy():
     """Import and return rclpy, or raise RosUnavailableError (an ImportError) saying exactly what to install."""
     try:
+        # rclpy: imported on use, so live_bt imports without ROS
         import rclpy
         import rclpy.executors  # noqa: F401 - fails early on a half-installed rclpy
     except ImportError as exc:
@@ -25,6 +26,7 @@ def require_rclpy():
 
 def reliable_latched(depth: int = 1):
     """QoS for state that late joiners must get: reliable, transient local (like a latched topic)."""
+    # rclpy: imported on use, so live_bt imports without ROS
     from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
     return QoSProfile(depth=depth, history=HistoryPolicy.KEEP_LAST, reliability=ReliabilityPolicy.RELIABLE,
@@ -33,6 +35,7 @@ def reliable_latched(depth: int = 1):
 
 def sensor_qos(depth: int = 5):
     """QoS for streams where only the newest message matters (scans, poses): best effort, keep last."""
+    # rclpy: imported on use, so live_bt imports without ROS
     from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 
     return QoSProfile(depth=depth, history=HistoryPolicy.KEEP_LAST, reliability=ReliabilityPolicy.BEST_EFFORT)
@@ -47,6 +50,7 @@ class RosNode:
     def __init__(self, name: str, namespace: str | None = None, domain_id: int | None = None,
                  parameter_overrides: list | None = None):
         rclpy = require_rclpy()
+        # rclpy: imported on use, so live_bt imports without ROS
         from rclpy.executors import SingleThreadedExecutor
 
         self.context = rclpy.Context()
@@ -72,6 +76,7 @@ class RosNode:
         return self
 
     def _spin(self) -> None:
+        # rclpy: imported on use, so live_bt imports without ROS
         from rclpy.executors import ExternalShutdownException
 
         while not self._stop.is_set() and self.context.ok():

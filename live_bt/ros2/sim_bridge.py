@@ -27,8 +27,11 @@ from .convert import (
     laserscan_msg,
     pose_from_msg,
     pose_with_covariance,
+    time_from_msg,
     time_msg,
 )
+from .ros_node import reliable_latched, sensor_qos
+from .server_topics import STATUS_TOPIC
 
 ACCEPTED, EXECUTING, CANCELING, SUCCEEDED, CANCELED, ABORTED = 1, 2, 3, 4, 5, 6
 
@@ -44,14 +47,13 @@ class SimNavServer:
     """One simulated robot behind the topics of a Nav2 robot (see the module docstring)."""
 
     def __init__(self, ros, name: str, robot):
+        # ROS messages: imported on use, so live_bt imports without ROS
         from action_msgs.msg import GoalStatusArray
         from action_msgs.srv import CancelGoal
         from geometry_msgs.msg import PoseStamped, PoseWithCovarianceStamped
         from sensor_msgs.msg import LaserScan
         from std_msgs.msg import Bool
         from visualization_msgs.msg import MarkerArray
-
-        from .ros_node import reliable_latched, sensor_qos
 
         self.ros, self.name, self.robot = ros, name, robot
         n, ns = ros.node, f"/{name}"
@@ -128,6 +130,7 @@ class SimNavServer:
             self.det_pub.publish(detection_markers(dets))
 
     def _publish_status(self) -> None:
+        # ROS messages: imported on use, so live_bt imports without ROS
         from action_msgs.msg import GoalStatus
 
         msg = self.GoalStatusArray()
@@ -149,9 +152,6 @@ class SimRosWorld:
         from rosgraph_msgs.msg import Clock as ClockMsg
         from std_msgs.msg import String
 
-        from .ros_node import reliable_latched
-        from .server_topics import STATUS_TOPIC
-
         if speed <= 0 or dt <= 0:
             raise ValueError("sim-ros needs speed > 0 and dt > 0")
         self.ros, self.speed, self.dt = ros, float(speed), float(dt)
@@ -170,8 +170,6 @@ class SimRosWorld:
             ros.node.create_subscription(PoseStamped, f"/{name}/pose", lambda m, n=name: self._on_report(n, m), 10)
 
     def _on_report(self, name: str, msg) -> None:
-        from .convert import time_from_msg
-
         self.reported[name] = max(self.reported.get(name, 0.0), time_from_msg(msg.header.stamp))
 
     def _lagging(self, now: float) -> list[str]:

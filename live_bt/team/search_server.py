@@ -16,6 +16,7 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field, replace
+from difflib import get_close_matches
 from typing import Any
 
 import numpy as np
@@ -64,8 +65,6 @@ class ServerConfig:
 
     def __post_init__(self) -> None:
         if self.setting not in SETTINGS:
-            from difflib import get_close_matches
-
             close = get_close_matches(str(self.setting), SETTINGS, n=1)
             hint = f"; did you mean '{close[0]}'?" if close else ""
             raise InputError(f"unknown planner setting '{self.setting}', expected one of {list(SETTINGS)}{hint}",

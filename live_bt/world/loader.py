@@ -18,13 +18,12 @@ from pathlib import Path
 
 import numpy as np
 
-from ..errors import InputError, SourceLocation
+from ..errors import InputError, SourceLocation, ValidationFailed
 from ..geometry import Pose2D
 from ..located import YMap, parse_located
 from ..maps.convert import extract_segments
 from ..maps.occupancy import load_ros_map
 from ..maps.vectormap import VectorMap, load_vectormap
-from ..mission.problems import ValidationFailed
 from .checks import check_geometry, signed_area
 from .model import DIFFICULTIES, Obstacle, Person, TargetLocation, World, box_polygon
 from .reader import Reader

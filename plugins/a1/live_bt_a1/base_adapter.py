@@ -1,13 +1,13 @@
 """What the A1 plugin needs from a base, whatever the transport: velocity out; odometry, status, liveness in.
 
-Adapters (CAN, ROS 2) implement ``BaseAdapter``; ``make_adapter`` picks one from the plugin's config.
+Adapters (CAN, ROS 2) implement ``BaseAdapter``; ``live_bt_a1.adapters.make_adapter`` picks one from the
+plugin's config.
 """
 
 from __future__ import annotations
 
 from abc import ABC, abstractmethod
 from dataclasses import dataclass
-from typing import Any
 
 from .can_codec import TERMINAL_FAULTS
 
@@ -77,19 +77,3 @@ class BaseAdapter(ABC):
 
     def close(self) -> None:
         """Release the bus or node."""
-
-
-ADAPTERS = ("can", "ros2")
-
-
-def make_adapter(kind: str, config: dict[str, Any] | None, context: Any = None, name: str = "a1") -> BaseAdapter:
-    """The adapter named ``kind`` ("can" or "ros2") built from its config mapping, for robot ``name``."""
-    if kind == "can":
-        from .can_adapter import CanBaseAdapter, CanConfig
-
-        return CanBaseAdapter(CanConfig.from_dict(config))
-    if kind == "ros2":
-        from .ros2_adapter import Ros2BaseAdapter, Ros2Config
-
-        return Ros2BaseAdapter(Ros2Config.from_dict(config), context, robot=name)
-    raise ValueError(f"A1 'adapter' must be one of {list(ADAPTERS)}, got {kind!r}")

@@ -7,16 +7,18 @@ and can be told to fall, fault, go silent, be blocked (walking into a wall) or e
 
 from __future__ import annotations
 
+import argparse
 import math
 import threading
+import time
 from dataclasses import dataclass
 
 import can
 
-from live_bt.clock import Clock
+from live_bt.clock import Clock, WallClock
 from live_bt.geometry import wrap_angle
 
-from .can_codec import DBC_PATH, FAULT_FELL, FAULT_WATCHDOG, FrameCodec, open_bus
+from .can_codec import ALL_FAULTS, DBC_PATH, FAULT_FELL, FAULT_WATCHDOG, TERMINAL_FAULTS, FrameCodec, open_bus
 from .config import from_mapping, positive
 
 
@@ -80,8 +82,6 @@ class A1BaseEmulator:
 
     def inject_fault(self, bits: int) -> None:
         """Set fault bits (see can_codec FAULT_*); terminal ones put the base in mode FAULT."""
-        from .can_codec import ALL_FAULTS, TERMINAL_FAULTS
-
         if int(bits) & ~ALL_FAULTS:
             raise ValueError(f"unknown A1 fault bits {int(bits) & ~ALL_FAULTS:#x}; known: {ALL_FAULTS:#x}")
         with self._lock:
@@ -208,11 +208,6 @@ class A1BaseEmulator:
 
 def main(argv: list[str] | None = None) -> int:
     """``python -m live_bt_a1.emulator --interface socketcan --channel vcan0``: an emulated base for demos."""
-    import argparse
-    import time
-
-    from live_bt.clock import WallClock
-
     ap = argparse.ArgumentParser(prog="python -m live_bt_a1.emulator", description=main.__doc__)
     ap.add_argument("--interface", default="virtual", help="python-can interface (socketcan, udp_multicast, ...)")
     ap.add_argument("--channel", default="a1", help="python-can channel (vcan0, can0, a multicast group, ...)")

@@ -33,7 +33,8 @@ from live_bt.robot import (
 )
 from live_bt.scan import LaserScan
 
-from .base_adapter import ADAPTERS, BaseAdapter, make_adapter
+from .adapters import ADAPTERS, make_adapter
+from .base_adapter import BaseAdapter
 from .can_adapter import CanConfig
 from .carrot_planner import CarrotParams, CarrotPlanner
 from .clock_driver import ClockDriver

@@ -1,11 +1,12 @@
 """The A1 base over ROS 2: geometry_msgs/Twist on ``cmd_vel``, nav_msgs/Odometry from ``odom``.
 
 Built on live_bt.ros2's shared plumbing (``RosNode``: a node in a private rclpy context; message
-conversions), imported only when this adapter is chosen, so rclpy stays optional; without it the error
-says what to install. The node is spun without blocking from ``poll`` (driven by the mission clock).
-Fresh odometry is the base's heartbeat; an optional std_msgs/Bool topic reports a fall. Optional
-sensor topics give the plugin the A1's own lidar (sensor_msgs/LaserScan) and detector (MarkerArray,
-live_bt.ros2.convert's detection encoding). Bad messages are counted and dropped.
+conversions); rclpy and the message packages are imported only when this adapter is created, so rclpy
+stays optional; without it the error says what to install. The node is spun without blocking from
+``poll`` (driven by the mission clock). Fresh odometry is the base's heartbeat; an optional
+std_msgs/Bool topic reports a fall. Optional sensor topics give the plugin the A1's own lidar
+(sensor_msgs/LaserScan) and detector (MarkerArray, live_bt.ros2.convert's detection encoding). Bad
+messages are counted and dropped.
 """
 
 from __future__ import annotations
@@ -15,7 +16,8 @@ from dataclasses import dataclass
 from typing import Any
 
 from live_bt.detection import Detection
-from live_bt.ros2.convert import yaw_from_quaternion  # (no rclpy import; kept importable from here)
+from live_bt.ros2.convert import detections_from_markers, laserscan_from_msg, yaw_from_quaternion
+from live_bt.ros2.ros_node import RosNode, require_rclpy
 from live_bt.scan import LaserScan
 
 from .base_adapter import BaseAdapter, BaseStatus, Odometry
@@ -57,13 +59,12 @@ class Ros2Config:
 
 def _import_ros():
     try:
+        # ROS messages: imported on use, so live_bt imports without ROS
         from geometry_msgs.msg import Twist
         from nav_msgs.msg import Odometry as OdometryMsg
         from sensor_msgs.msg import LaserScan as ScanMsg
         from std_msgs.msg import Bool
         from visualization_msgs.msg import MarkerArray
-
-        from live_bt.ros2.ros_node import RosNode, require_rclpy
 
         require_rclpy()
     except ImportError as exc:
@@ -115,8 +116,6 @@ class Ros2BaseAdapter(BaseAdapter):
         self._fell = self._fell or bool(msg.data)
 
     def _on_scan(self, msg) -> None:
-        from live_bt.ros2.convert import laserscan_from_msg
-
         self._callbacks += 1
         try:
             self._scan = laserscan_from_msg(msg, stamp=self._now)
@@ -124,8 +123,6 @@ class Ros2BaseAdapter(BaseAdapter):
             self.malformed += 1
 
     def _on_detections(self, msg) -> None:
-        from live_bt.ros2.convert import detections_from_markers
-
         self._callbacks += 1
         try:
             self._detections.extend(detections_from_markers(msg, stamp=self._now, robot=self.robot))

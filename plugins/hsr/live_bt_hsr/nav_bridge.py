@@ -77,6 +77,7 @@ class TopicNavigator(GoalBook):
     """goal_pose + GoalStatusArray + CancelGoal (see the module docstring)."""
 
     def __init__(self, ros, params):
+        # ROS messages: imported on use, so live_bt imports without ROS
         from action_msgs.msg import GoalStatusArray
         from action_msgs.srv import CancelGoal
         from geometry_msgs.msg import PoseStamped
@@ -134,6 +135,7 @@ class ActionNavigator(GoalBook):
     """Nav2's NavigateToPose action through rclpy's ActionClient (needs nav2_msgs)."""
 
     def __init__(self, ros, params):
+        # nav2_msgs and rclpy: imported on use, so live_bt imports without ROS
         from nav2_msgs.action import NavigateToPose
         from rclpy.action import ActionClient
 

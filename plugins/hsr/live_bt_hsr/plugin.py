@@ -10,6 +10,7 @@ out. rclpy is imported when a plugin is created, never when this module is impor
 
 from __future__ import annotations
 
+from dataclasses import replace
 from typing import Any
 
 from live_bt.detection import Detection
@@ -23,6 +24,9 @@ from live_bt.robot import (
     RobotModel,
     RobotPlugin,
 )
+from live_bt.ros2 import INSTALL_HINT, RosUnavailableError
+from live_bt.ros2.convert import BadMessage, check_frame, detections_from_markers, laserscan_from_msg, pose_from_msg
+from live_bt.ros2.ros_node import RosNode, require_rclpy, sensor_qos
 from live_bt.scan import LaserScan
 
 from .config import HsrParams
@@ -70,9 +74,6 @@ class HsrRobot(RobotPlugin):
     def create(cls, name: str, model: RobotModel | None, params: dict[str, Any] | None,
                context: PluginContext) -> HsrRobot:
         """Build the HSR plugin ``name``; without rclpy the error says what to install (pip install 'live-bt[ros]')."""
-        from live_bt.ros2 import INSTALL_HINT, RosUnavailableError  # ROS layer: optional, heavy (rclpy)
-        from live_bt.ros2.ros_node import require_rclpy
-
         p = HsrParams.from_dict(params)
         require_rclpy()
         try:
@@ -83,8 +84,6 @@ class HsrRobot(RobotPlugin):
             raise RosUnavailableError(f"the HSR plugin: {INSTALL_HINT} ({exc})") from exc
 
     def __init__(self, name: str, model: RobotModel, params: HsrParams, context: PluginContext):
-        from live_bt.ros2.ros_node import RosNode
-
         self.name, self.model, self.clock, self.params = name, model, context.clock, params
         self.ros = RosNode(params.node_name or f"live_bt_{name}", namespace=params.resolved_namespace(name),
                            domain_id=params.domain_id)
@@ -96,12 +95,11 @@ class HsrRobot(RobotPlugin):
         self.ros.start()
 
     def _setup(self) -> None:
+        # ROS messages: imported on use, so live_bt imports without ROS
         from geometry_msgs.msg import PoseStamped, PoseWithCovarianceStamped
         from sensor_msgs.msg import LaserScan as ScanMsg
         from std_msgs.msg import Bool
         from visualization_msgs.msg import MarkerArray
-
-        from live_bt.ros2.ros_node import sensor_qos
 
         p, node = self.params, self.ros.node
         self._pose: PoseEstimate | None = None
@@ -132,8 +130,6 @@ class HsrRobot(RobotPlugin):
             self.ros.log(f"dropped a malformed {what} message ({exc}); {self.counts['malformed']} so far", "warn")
 
     def _on_pose(self, msg) -> None:
-        from live_bt.ros2.convert import BadMessage, check_frame, pose_from_msg
-
         try:
             check_frame(msg.header, self.params.map_frame)
             pose = pose_from_msg(msg.pose.pose if hasattr(msg.pose, "pose") else msg.pose)
@@ -145,8 +141,6 @@ class HsrRobot(RobotPlugin):
             self._pose = PoseEstimate(pose, self.clock.now(), self.params.map_frame)
 
     def _on_scan(self, msg) -> None:
-        from live_bt.ros2.convert import BadMessage, laserscan_from_msg
-
         try:
             scan = laserscan_from_msg(msg, self.clock.now())
         except BadMessage as exc:
@@ -157,10 +151,6 @@ class HsrRobot(RobotPlugin):
             self._scan = scan
 
     def _on_detections(self, msg) -> None:
-        from dataclasses import replace
-
-        from live_bt.ros2.convert import BadMessage, detections_from_markers
-
         try:
             dets = detections_from_markers(msg, stamp=self.clock.now(), robot=self.name,
                                            frame_id=self.params.map_frame)

@@ -14,6 +14,7 @@ import zlib
 import numpy as np
 
 from live_bt.geometry import Pose2D
+from live_bt.maps.convert import rasterize
 from live_bt.maps.navgrid import NavGrid
 from live_bt.maps.raycast import RayCaster
 
@@ -110,8 +111,6 @@ class SimWorld:
             if hasattr(self.world, "static_grid"):
                 grid = self.world.static_grid(resolution)
             else:
-                from live_bt.maps.convert import rasterize
-
                 grid = rasterize(self.world.map, resolution)
             self._grids[resolution] = grid
         return self._grids[resolution]
