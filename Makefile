@@ -23,7 +23,7 @@ run: $(STAMP)
 
 test: $(STAMP)
 	scripts/private_net.sh $(VENV)/bin/python -m pytest -q
-	$(VENV)/bin/mypy live_bt/team/
+	$(VENV)/bin/mypy live_bt/robot.py live_bt/plugins.py live_bt/errors.py live_bt/team/ live_bt/ros2/server_node.py
 	$(VENV)/bin/ruff check .
 
 bench: $(STAMP)

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Iterable
 from dataclasses import dataclass
 from difflib import get_close_matches
 
@@ -50,7 +51,7 @@ class ValidationFailed(LiveBtError):
         super().__init__("\n".join(lines))
 
 
-def _order(err: InputError) -> tuple:
+def _order(err: InputError) -> tuple[str, int, int, str]:
     loc = err.location or SourceLocation("")
     return (loc.file, loc.line, loc.column, str(err))
 
@@ -66,8 +67,8 @@ class ParameterError(InputError):
 class UnknownParameterError(ParameterError):
     """Parameter names nobody knows, with the valid ones: "did you mean" is computed from these names."""
 
-    def __init__(self, unknown, valid, what: str = "", location: SourceLocation | str | None = None,
-                 key: str | None = None, prefix: str = ""):
+    def __init__(self, unknown: Iterable[str], valid: Iterable[str], what: str = "",
+                 location: SourceLocation | str | None = None, key: str | None = None, prefix: str = ""):
         self.unknown, self.valid, self.what, self.prefix = sorted(unknown), sorted(valid), what, prefix
         hint = self.hint()
         super().__init__(f"{prefix}unknown {what + ' ' if what else ''}parameter(s) {self.unknown}; "

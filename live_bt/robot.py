@@ -212,7 +212,7 @@ class RobotPlugin(ABC):
     @classmethod
     def create(cls, name: str, model: RobotModel, params: dict[str, Any], context: PluginContext) -> RobotPlugin:
         """Build robot ``name`` of the run in ``context``; by default ``cls(name, model, params, context)``."""
-        return cls(name, model, params, context)
+        return cls(name, model, params, context)  # type: ignore[call-arg]  # the default needs this __init__
 
     @classmethod
     def ros_access(cls, name: str) -> tuple[str, dict[str, Any]] | None:

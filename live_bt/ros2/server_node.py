@@ -75,7 +75,9 @@ class ServerNode:
                   grid.origin.y + grid.height * grid.resolution)
         reach = {n: fov_reach(r.spec) for n, r in server.robots.items()}
         self.gate = MessageGate(team, bounds, reach, time.monotonic, lambda s: ros.log(s, "warn"), limits)
-        self._plan_pub, self._pw_pub, self._versions = {}, {}, {}
+        self._plan_pub: dict[str, Any] = {}  # robot -> its global_plan publisher
+        self._pw_pub: dict[str, Any] = {}  # robot -> its priority_waypoint publisher
+        self._versions: dict[str, int] = {}  # robot -> plan version last published
         for name in team:
             node.create_subscription(PoseStamped, robot_topic(name, "pose"),
                                      lambda m, n=name: self._guard(n, "pose", self._on_pose, m), 10)
@@ -195,8 +197,9 @@ class ServerNode:
         self.server.release_region(robot, region, inspected)
 
     def _op_report_failure(self, robot: str, req: dict) -> None:
+        value: Any = req.get("reason")  # untrusted: FailureReason refuses what it does not know
         try:
-            reason = FailureReason(req.get("reason"))
+            reason = FailureReason(value)
         except ValueError:
             raise Rejected("bad_request", f"unknown failure reason {str(req.get('reason'))[:40]!r}") from None
         self.server.report_failure(robot, reason)

@@ -85,7 +85,8 @@ class MessageGate:
         return {"dropped": dict(self.dropped), "accepted": dict(self.accepted)}
 
     # -- checks ------------------------------------------------------------------------------------
-    def robot(self, name: str) -> str:
+    def robot(self, name: object) -> str:
+        """``name`` if it is a robot of the team (it comes from a message: any JSON value)."""
         if not isinstance(name, str) or name not in self.team:
             raise Rejected("unknown_robot", f"'{str(name)[:40]}' is not in the mission (team: {sorted(self.team)})")
         return name
