@@ -6,6 +6,9 @@ Like python-can's interfaces: an entry point names a RobotPlugin subclass, whose
 
     [project.entry-points."live_bt.robots"]
     myrobot = "my_pkg.plugin:MyRobot"
+
+The plugin of a mission robot that names none is declared the same way, in the ``live_bt.default_robot``
+group (the shipped simulator declares itself there), so live_bt itself names no plugin.
 """
 
 from __future__ import annotations
@@ -17,11 +20,23 @@ from .errors import PluginContractError, PluginNotFoundError
 from .robot import RobotPlugin
 
 GROUP = "live_bt.robots"
+DEFAULT_GROUP = "live_bt.default_robot"
 
 
 def installed_plugins() -> dict[str, EntryPoint]:
     """Entry points of every installed robot plugin, by name."""
     return {ep.name: ep for ep in entry_points(group=GROUP)}
+
+
+def default_plugin() -> str | None:
+    """The plugin a mission robot gets when it names none: the one installed plugin declared in DEFAULT_GROUP.
+
+    None (the robot must name its plugin) when no installed plugin, or more than one, declares itself the
+    default: a choice between several would depend on installation order.
+    """
+    installed = installed_plugins()
+    declared = {ep.name for ep in entry_points(group=DEFAULT_GROUP) if ep.name in installed}
+    return declared.pop() if len(declared) == 1 else None
 
 
 def load_plugin(name: str) -> type[RobotPlugin]:

@@ -2,6 +2,11 @@
 
 The loader validates against these specs; ``mission_json_schema`` turns them, with the node
 registry, into the JSON Schema that ``live-bt schema`` writes for yaml-language-server.
+
+A robot's ``plugin`` names no plugin here: its help lists the installed entry points, and its default is
+the plugin the registry declares (``live_bt.plugins.default_plugin``, the simulator as shipped). A default
+keeps short missions and test fixtures short; taking it from the registry keeps live_bt free of robot
+names, and where no plugin declares itself the default the key is required.
 """
 
 from __future__ import annotations
@@ -13,7 +18,8 @@ from typing import Any
 
 from ..bt.registry import node_types
 from ..coverage.settings import SETTINGS
-from ..fields import Param
+from ..fields import REQUIRED, Param
+from ..plugins import GROUP, default_plugin, installed_plugins
 from ..robot import CameraModel, LidarModel, RobotModel
 
 TOP: dict[str, Param] = {
@@ -70,9 +76,12 @@ RUN: dict[str, Param] = {
                    choices=("sim", "wall")),
 }
 
+_INSTALLED = ", ".join(sorted(installed_plugins())) or "none"
+
 ROBOT: dict[str, Param] = {
     "name": Param("str", doc="robot name; also its role in the world's initial conditions"),
-    "plugin": Param("str", "sim", "robot plugin (entry point in group live_bt.robots: sim, a1, hsr, ...)"),
+    "plugin": Param("str", default_plugin() or REQUIRED,
+                    f"robot plugin: an entry point of group {GROUP} (installed: {_INSTALLED})"),
     "model": Param("mapping", {}, "RobotModel: footprint, speeds, lidar and camera"),
     "params": Param("mapping", {}, "the plugin's own parameters (checked by the plugin when it is created)"),
 }
