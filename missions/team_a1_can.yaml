@@ -11,7 +11,7 @@ include: [live.yaml]
 # the team of common/apartment_team.yaml (lists are replaced by includes, so it is restated here)
 team:
   - name: a1
-    plugin: a1          # was: sim
+    plugin: a1          # sim in the live mission
     model:
       kind: a1
       footprint_radius: 0.3

@@ -51,7 +51,7 @@ class RobotTrack:
 
 
 class RunLog:
-    """The recording API the runner calls as it goes (see docs/architecture.md, "Executive <-> server")."""
+    """The recording API the runner calls as it goes: poses, scans, plans, search map, regions, events."""
 
     def __init__(self, world: Any = None, scan_period: float = 0.5, map_period: float = 1.0):
         self.world = world

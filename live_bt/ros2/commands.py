@@ -1,7 +1,7 @@
 """``live-bt server MISSION``, ``live-bt robot MISSION --name NAME``, ``live-bt sim-ros MISSION``.
 
 The three processes of the distributed setup, each loading the same mission (so they agree on the
-world, initial condition, target set and seed) and talking over ROS 2 (see transport.py, sim_bridge.py):
+world, initial condition, target set and seed) and talking over ROS 2 (server_node.py, remote_server.py, sim_bridge.py):
 
     live-bt sim-ros live_short --speed 3 &          # the simulated robots behind Nav2-like topics, /clock
     live-bt server live_short --out runs/ros &       # the search server
