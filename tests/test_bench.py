@@ -5,8 +5,6 @@ from __future__ import annotations
 import csv
 import io
 import json
-import sys
-import types
 
 import numpy as np
 import pytest
@@ -171,7 +169,7 @@ def test_default_trial_passes_only_mission_seed_ic_and_targets(tmp_path, monkeyp
         seen.update(kwargs, mission=mission)
         return {"success": True}
 
-    monkeypatch.setitem(sys.modules, "live_bt.executive.mission_run", types.SimpleNamespace(run_mission=run_mission))
+    monkeypatch.setattr(harness, "run_mission", run_mission)
     harness.run_mission_trial(Trial("live_realloc", 2, 4, 7), tmp_path, SHIPPED)
     outputs = {k: seen.pop(k) for k in ("bag", "plots")}
     mission = seen.pop("mission")
