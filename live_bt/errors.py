@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Iterable
 from dataclasses import dataclass
 from difflib import get_close_matches
 
@@ -40,6 +41,21 @@ class InputError(LiveBtError):
         super().__init__(f"{prefix}{keypart}{message}")
 
 
+class ValidationFailed(LiveBtError):
+    """One or more problems found in a mission, world or YAML file; ``errors`` lists each InputError in file order."""
+
+    def __init__(self, errors: list[InputError]):
+        self.errors = sorted(errors, key=_order)
+        n = len(self.errors)
+        lines = [f"{n} problem{'s' if n != 1 else ''} found:"] + [f"  {e}" for e in self.errors]
+        super().__init__("\n".join(lines))
+
+
+def _order(err: InputError) -> tuple[str, int, int, str]:
+    loc = err.location or SourceLocation("")
+    return (loc.file, loc.line, loc.column, str(err))
+
+
 class MapFormatError(InputError):
     """A map file that cannot be read (missing, truncated, non-numeric, wrong columns, bad image)."""
 
@@ -51,8 +67,8 @@ class ParameterError(InputError):
 class UnknownParameterError(ParameterError):
     """Parameter names nobody knows, with the valid ones: "did you mean" is computed from these names."""
 
-    def __init__(self, unknown, valid, what: str = "", location: SourceLocation | str | None = None,
-                 key: str | None = None, prefix: str = ""):
+    def __init__(self, unknown: Iterable[str], valid: Iterable[str], what: str = "",
+                 location: SourceLocation | str | None = None, key: str | None = None, prefix: str = ""):
         self.unknown, self.valid, self.what, self.prefix = sorted(unknown), sorted(valid), what, prefix
         hint = self.hint()
         super().__init__(f"{prefix}unknown {what + ' ' if what else ''}parameter(s) {self.unknown}; "

@@ -1,7 +1,7 @@
 """``live-bt server MISSION``, ``live-bt robot MISSION --name NAME``, ``live-bt sim-ros MISSION``.
 
 The three processes of the distributed setup, each loading the same mission (so they agree on the
-world, initial condition, target set and seed) and talking over ROS 2 (see transport.py, sim_bridge.py):
+world, initial condition, target set and seed) and talking over ROS 2 (server_node.py, remote_server.py, sim_bridge.py):
 
     live-bt sim-ros live_short --speed 3 &          # the simulated robots behind Nav2-like topics, /clock
     live-bt server live_short --out runs/ros &       # the search server
@@ -44,6 +44,11 @@ from ..plugins import load_plugin
 from ..results.result_record import build_result
 from ..results.run_log import RunLog
 from ..results.writer import write_run
+from .remote_server import RemoteServer
+from .ros_clock import RosClock
+from .ros_node import RosNode, require_rclpy
+from .server_node import ServerNode
+from .sim_bridge import SimRosWorld
 
 
 def _common(p: argparse.ArgumentParser) -> None:
@@ -98,8 +103,6 @@ def _say(cmd: str, text: str) -> None:
 
 
 def _clock(args, choice: RunChoice, ros):
-    from .ros_clock import RosClock  # rclpy: imported only when a command runs
-
     use_ros = args.clock == "ros" or (args.clock == "auto" and choice.mission.run["clock"] == "sim")
     return RosClock(ros) if use_ros else WallClock()
 
@@ -121,9 +124,6 @@ def _time_limit(args, choice: RunChoice, plans=None) -> float:
 
 
 def cmd_server(args, stop) -> int:
-    from .ros_node import RosNode  # rclpy: imported only when a command runs
-    from .server_node import ServerNode
-
     choice = choose_run(args.mission, args.seed, args.initial_condition, args.targets)
     ros = RosNode("live_bt_search_server")
     try:
@@ -191,9 +191,6 @@ def _robot_plugin(entry: RobotEntry) -> tuple[str, dict | None]:
 
 
 def cmd_robot(args, stop) -> int:
-    from .remote_server import RemoteServer
-    from .ros_node import RosNode  # rclpy: imported only when a command runs
-
     choice = choose_run(args.mission, args.seed, args.initial_condition, args.targets, plugin_overrides(args.robot))
     mission, name = choice.mission, args.name
     entry = next((e for e in mission.team if e.name == name), None)
@@ -250,9 +247,6 @@ def cmd_robot(args, stop) -> int:
 
 
 def cmd_sim_ros(args, stop) -> int:
-    from .ros_node import RosNode  # rclpy: imported only when a command runs
-    from .sim_bridge import SimRosWorld
-
     choice = choose_run(args.mission, args.seed, args.initial_condition, args.targets, plugin_overrides(args.robot))
     simulated = [e for e in choice.mission.team if load_plugin(e.plugin).simulated]
     if not simulated:
@@ -286,8 +280,6 @@ def main(cmd: str, argv: list[str]) -> int:
     if cmd not in handlers:
         raise LiveBtError(f"unknown ROS 2 command '{cmd}' (expected one of {sorted(handlers)})")
     args = _parser(cmd).parse_args(argv)
-    from .ros_node import require_rclpy  # rclpy: imported only when a command runs
-
     require_rclpy()
     try:
         return handlers[cmd](args, _Stop())
