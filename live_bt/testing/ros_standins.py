@@ -57,7 +57,7 @@ class StandInNavigator:
         from std_msgs.msg import Bool
         from visualization_msgs.msg import MarkerArray
 
-        from live_bt.ros2.ros_node import RosNode, reliable_latched
+        from live_bt.ros2.ros_node import RosNode, reliable_latched  # ROS layer: only with the messages above
 
         self.ros = RosNode("stand_in_navigator", namespace=namespace)
         n = self.ros.node
