@@ -13,13 +13,13 @@ import numpy as np
 from scipy import ndimage
 
 from ..errors import InputError
-from ..maps.grid_frame import GridFrame
+from ..maps.grid_frame import GridFrame, OnGridFrame
 
 MAX_CELLS = 160_000  # planning grids are pooled until they are at most this big (keeps plan time low)
 
 
 @dataclass
-class PlanningGrid:
+class PlanningGrid(OnGridFrame):
     """Pooled map: ``free`` / ``blocked`` (H, W) bool, square cells of ``resolution`` m from ``origin``."""
 
     free: np.ndarray
@@ -38,17 +38,6 @@ class PlanningGrid:
     def frame(self) -> GridFrame:
         """Cell <-> world geometry of this grid."""
         return GridFrame(self.origin, self.resolution, self.shape)
-
-    def world_to_cell(self, xy) -> tuple[np.ndarray, np.ndarray]:
-        """(rows, cols) of world points (N, 2); may be out of bounds."""
-        return self.frame.world_to_cell(np.asarray(xy, dtype=float).reshape(-1, 2))
-
-    def cell_to_world(self, rows, cols) -> np.ndarray:
-        """World centres (N, 2) of cells."""
-        return self.frame.cell_to_world(rows, cols).reshape(-1, 2)
-
-    def in_bounds(self, rows, cols) -> np.ndarray:
-        return self.frame.in_bounds(rows, cols)
 
     def inflated_free(self, radius: float) -> np.ndarray:
         """Cells where a robot centre may be: at least ``radius`` from the edge of every blocked cell (the

@@ -66,3 +66,21 @@ class GridFrame:
         rows, cols = self.world_to_cell(np.asarray(xy, dtype=float).reshape(-1, 2))
         ok = self.in_bounds(rows, cols)
         return np.clip(rows, 0, self.shape[0] - 1), np.clip(cols, 0, self.shape[1] - 1), ok
+
+
+class OnGridFrame:
+    """The point <-> cell methods of a grid that has a ``frame`` (GridFrame): (N, 2) points in, (N,) cells out."""
+
+    frame: GridFrame
+
+    def world_to_cell(self, xy) -> tuple[np.ndarray, np.ndarray]:
+        """(rows, cols) of the cells holding the (N, 2) or (2,) points; may lie outside the grid."""
+        return self.frame.world_to_cell(np.asarray(xy, dtype=float).reshape(-1, 2))
+
+    def cell_to_world(self, rows, cols) -> np.ndarray:
+        """(N, 2) centres of cells."""
+        return self.frame.cell_to_world(rows, cols).reshape(-1, 2)
+
+    def in_bounds(self, rows, cols) -> np.ndarray:
+        """Bool mask of the cells that lie on the grid."""
+        return self.frame.in_bounds(rows, cols)

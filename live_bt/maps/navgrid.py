@@ -16,7 +16,7 @@ import numba as nb
 import numpy as np
 from scipy import ndimage
 
-from .grid_frame import GridFrame
+from .grid_frame import GridFrame, OnGridFrame
 
 _SQRT2 = math.sqrt(2.0)
 # 8-connected moves (dr, dc) and their lengths in cells
@@ -25,7 +25,7 @@ _DC = np.array([-1, 0, 1, -1, 1, -1, 0, 1], dtype=np.int64)
 _COST = np.array([_SQRT2, 1.0, _SQRT2, 1.0, 1.0, _SQRT2, 1.0, _SQRT2])
 
 
-class NavGrid:
+class NavGrid(OnGridFrame):
     """Free space of an OccupancyGrid for a round robot: cells farther than ``inflation`` from any obstacle.
 
     Unknown cells (-1) count as obstacles. ``free`` is (H, W) bool; ``clearance`` (H, W) the distance
@@ -84,17 +84,6 @@ class NavGrid:
             self._nearest_r = self._nearest_c = None
 
     # ----- coordinates -----
-    def world_to_cell(self, xy) -> tuple[np.ndarray, np.ndarray]:
-        """(rows, cols) of the cells holding the (N, 2) or (2,) points; may lie outside the grid."""
-        return self.frame.world_to_cell(np.asarray(xy, dtype=float).reshape(-1, 2))
-
-    def cell_to_world(self, rows, cols) -> np.ndarray:
-        """(N, 2) centres of cells."""
-        return self.frame.cell_to_world(rows, cols).reshape(-1, 2)
-
-    def in_bounds(self, rows, cols) -> np.ndarray:
-        return self.frame.in_bounds(rows, cols)
-
     def is_free(self, xy):
         """True where a robot centred at the point is clear of the inflated map; a bool for one point."""
         scalar = np.asarray(xy).ndim == 1
