@@ -101,21 +101,36 @@ class FollowCoverage(NavigationAction):
 
 @register("InspectRegion", "action")
 class InspectRegion(NavigationAction):
-    """Drive to the active priority waypoint (a view of an inspection region) and release the region to the
-    server: SUCCESS when reached, FAILURE when unreachable or none is active.
+    """Drive to the active priority waypoint (a view of an inspection region), hold still there ``look``
+    seconds facing the region (a detector needs steady frames; the robot arrives turning), and release the
+    region to the server: SUCCESS when done, FAILURE when unreachable or none is active.
 
-    Halted mid-visit, it gives the region back to the team as not inspected.
+    Halted mid-visit or mid-look, it gives the region back to the team as not inspected.
     """
 
     activity = "inspecting"
+    PARAMS = {"look": Param("float", 0.0, "seconds held still at the viewpoint before the region counts as "
+                                          "inspected", minimum=0.0)}
 
-    def __init__(self, name: str, ctx: Any):
+    def __init__(self, name: str, ctx: Any, look: float = 0.0):
         super().__init__(name, ctx)
+        self.look = float(look)
         self.region = None
+        self.look_until: float | None = None
 
     def initialise(self) -> None:
         super().initialise()
         self.region = None
+        self.look_until = None
+
+    def update(self) -> Status:
+        if self.look_until is None:
+            return super().update()
+        self.ctx.state = self.activity
+        if self.ctx.clock.now() + 1e-9 < self.look_until:
+            return Status.RUNNING
+        self.look_until = None
+        return self._inspected()
 
     def goal(self) -> Pose2D | None:
         wpm = self.ctx.waypoints
@@ -125,9 +140,10 @@ class InspectRegion(NavigationAction):
         return wpm.priority.pose
 
     def on_success(self) -> Status:
-        self._finish(True)
-        self.ctx.progress += 1
-        return Status.SUCCESS
+        if self.look > 0:
+            self.look_until = self.ctx.clock.now() + self.look
+            return Status.RUNNING
+        return self._inspected()
 
     def on_failure(self, reason: FailureReason | None) -> Status:
         self._finish(False)
@@ -138,6 +154,17 @@ class InspectRegion(NavigationAction):
 
     def on_halted(self) -> None:
         self._finish(False)
+
+    def terminate(self, new_status: Status) -> None:
+        looking, self.look_until = self.look_until is not None, None
+        super().terminate(new_status)
+        if looking and new_status == Status.INVALID:
+            self._finish(False)
+
+    def _inspected(self) -> Status:
+        self._finish(True)
+        self.ctx.progress += 1
+        return Status.SUCCESS
 
     def _finish(self, inspected: bool) -> None:
         wpm = self.ctx.waypoints

@@ -1,9 +1,10 @@
 """Choosing an inspection region for a robot and the priority waypoint to view it from (paper II-B.3, II-C).
 
 The nearest region is nearest by PATH on the navigation grid (geodesic distance field from the robot),
-not by a straight line through walls. Its priority waypoint is a pose on rings of standoff distances
-around the region, inside camera range, facing the region, on a collision-free cell of the inflated
-grid, reachable from the robot, and with an unobstructed line of sight to the region. The candidate
+not by a straight line through walls. Its priority waypoint is the centre of a collision-free cell of the
+inflated grid, ``clearance_margin`` clear of its inflation, between ``min_standoff`` and camera range from the region (every such cell: a region at the end
+of a narrow slot is seen only from the few cells in line with it), facing the region, reachable from the
+robot, and with an unobstructed line of sight to the region. The candidate
 preferred is the one nearest the robot by path plus a penalty for straying from the preferred standoff.
 A region with no such pose is marked ``no_viewpoint`` and is not offered.
 
@@ -31,27 +32,24 @@ from ..maps.grid_frame import GridFrame
 
 @dataclass
 class ViewpointParams:
-    """Where to look from: preferred / min standoff (m), the share of camera range usable, sampling."""
+    """Where to look from: preferred / min standoff (m), the share of camera range usable, the cost trade-off."""
 
     standoff: float = 1.5
     min_standoff: float = 0.8
     range_fraction: float = 0.9
-    rings: int = 4
-    angles: int = 32
     standoff_weight: float = 2.0   # metres of path traded for one metre off the preferred standoff
     los_margin: float = 0.1        # the line of sight stops this short of the region (it sits on a surface)
+    los_width: float = 0.1         # the sight line's width (m): a crack between a scanned map's lines is no window
+    clearance_margin: float = 0.1  # m a viewpoint keeps beyond the grid's inflation, as robots keep a margin
+                                   # beyond their footprint (and move a goal that does not, out of sight)
 
     def __post_init__(self) -> None:
         for key in ("standoff", "range_fraction"):
             if not getattr(self, key) > 0:
                 raise InputError(f"must be > 0, got {getattr(self, key)}", key=key)
-        for key in ("min_standoff", "standoff_weight", "los_margin"):
+        for key in ("min_standoff", "standoff_weight", "los_margin", "los_width", "clearance_margin"):
             if not getattr(self, key) >= 0:
                 raise InputError(f"must be >= 0, got {getattr(self, key)}", key=key)
-        for key in ("rings", "angles"):
-            if int(getattr(self, key)) != getattr(self, key) or getattr(self, key) < 1:
-                raise InputError(f"must be an integer >= 1, got {getattr(self, key)}", key=key)
-            setattr(self, key, int(getattr(self, key)))
 
     @classmethod
     def from_dict(cls, data: dict[str, Any] | None, where: str | None = None) -> ViewpointParams:
@@ -123,8 +121,8 @@ class ViewCache:
 
     def candidates(self, target: np.ndarray, reach: float, navgrid, segments, params: ViewpointParams
                    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        key = (float(target[0]), float(target[1]), reach, params.min_standoff, params.rings, params.angles,
-               params.los_margin)
+        key = (float(target[0]), float(target[1]), reach, params.min_standoff, params.los_margin,
+               params.los_width, params.clearance_margin)
         got = self._views.get(key)
         if got is None:
             got = _candidates(target, reach, navgrid, segments, params)
@@ -180,23 +178,45 @@ def _best_viewpoint(region, navgrid, camera, segments, params: ViewpointParams, 
 
 def _candidates(target: np.ndarray, reach: float, navgrid, segments, params: ViewpointParams
                 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Candidate poses on the standoff rings (K, 2), their ring radius (K,), and which are collision-free
-    with line of sight to the target (K,)."""
+    """Candidate poses (K, 2): the centres of the free cells from ``min_standoff`` to ``reach`` of the target;
+    their distance to it (K,), and which have line of sight to it (K,)."""
+    free, res, origin = _grid_geometry(navgrid)
+    clearance = getattr(navgrid, "clearance", None)
+    if clearance is not None and params.clearance_margin > 0:
+        free = free & (clearance >= float(getattr(navgrid, "inflation", 0.0)) + params.clearance_margin)
     lo = min(params.min_standoff, reach)
-    radii = np.linspace(lo, reach, max(1, params.rings)) if reach > lo else np.array([reach])
-    theta = np.arange(params.angles) * (2.0 * math.pi / params.angles)
-    rr, tt = np.meshgrid(radii, theta, indexing="ij")
-    rr, tt = rr.ravel(), tt.ravel()
-    cand = target + np.column_stack([rr * np.cos(tt), rr * np.sin(tt)])
-    ok = _is_free(navgrid, cand)
-    if ok.any():
-        idx = np.flatnonzero(ok)
-        ok[idx[~_line_of_sight(cand[idx], target, segments, params.los_margin)]] = False
+    frame = GridFrame(origin, res, free.shape)
+    r0, c0, _ = frame.clipped_cells(target - reach)
+    r1, c1, _ = frame.clipped_cells(target + reach)
+    rows, cols = np.nonzero(free[int(r0[0]):int(r1[0]) + 1, int(c0[0]):int(c1[0]) + 1])
+    cand = frame.cell_to_world(rows + int(r0[0]), cols + int(c0[0])).reshape(-1, 2)
+    rr = np.hypot(cand[:, 0] - target[0], cand[:, 1] - target[1])
+    keep = (rr >= lo) & (rr <= reach)
+    cand, rr = cand[keep], rr[keep]
+    ok = np.ones(len(cand), dtype=bool)
+    if len(cand):
+        ok = _wide_line_of_sight(cand, target, segments, params.los_margin, params.los_width)
     return cand, rr, ok
 
 
+def _wide_line_of_sight(origins: np.ndarray, target: np.ndarray, segments, margin: float, width: float
+                        ) -> np.ndarray:
+    """Whether a band ``width`` wide from each origin to the target is clear: its centre line and both edges."""
+    ok = _line_of_sight(origins, target, segments, margin)
+    v = target - origins
+    normal = np.column_stack([-v[:, 1], v[:, 0]]) / np.maximum(np.hypot(v[:, 0], v[:, 1]), 1e-12)[:, None]
+    for side in (-0.5, 0.5):
+        if width <= 0 or not ok.any():
+            break
+        idx = np.flatnonzero(ok)
+        shift = side * width * normal[idx]
+        ok[idx] = _line_of_sight(origins[idx] + shift, target + shift, segments, margin)
+    return ok
+
+
 def _line_of_sight(origins: np.ndarray, target: np.ndarray, segments, margin: float) -> np.ndarray:
-    """Whether the segment from each origin to ``margin`` short of the target crosses no map segment."""
+    """Whether the segment from each origin to ``margin`` short of its target (one (2,) or one per origin)
+    crosses no map segment."""
     segs = np.asarray(getattr(segments, "segments", segments) if segments is not None else np.zeros((0, 4)),
                       dtype=float).reshape(-1, 4)
     if len(origins) == 0 or len(segs) == 0:
@@ -205,8 +225,9 @@ def _line_of_sight(origins: np.ndarray, target: np.ndarray, segments, margin: fl
     length = np.hypot(v[:, 0], v[:, 1])
     end = origins + v * (np.maximum(length - margin, 0.0) / np.maximum(length, 1e-12))[:, None]
     # only segments near the bounding box of all sight lines can block
-    lo = np.minimum(origins.min(axis=0), target) - 1e-6
-    hi = np.maximum(origins.max(axis=0), target) + 1e-6
+    ends = np.asarray(target, dtype=float).reshape(-1, 2)
+    lo = np.minimum(origins.min(axis=0), ends.min(axis=0)) - 1e-6
+    hi = np.maximum(origins.max(axis=0), ends.max(axis=0)) + 1e-6
     near = ((np.maximum(segs[:, 0], segs[:, 2]) >= lo[0]) & (np.minimum(segs[:, 0], segs[:, 2]) <= hi[0])
             & (np.maximum(segs[:, 1], segs[:, 3]) >= lo[1]) & (np.minimum(segs[:, 1], segs[:, 3]) <= hi[1]))
     segs = segs[near]

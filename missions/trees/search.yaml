@@ -30,7 +30,8 @@ root:
       - ReportFailure
 
 subtrees:
-  # LIVE: visit the priority waypoint of an inspection region, giving up after 90 s of mission time
+  # LIVE: visit the priority waypoint of an inspection region and look from it for 1 s (five frames of the
+  # 5 Hz cameras held still), giving up after 90 s of mission time
   Inspect:
     Sequence:
       name: Inspection
@@ -39,7 +40,8 @@ subtrees:
         - RegionAvailable
         - Timeout:
             duration: 90
-            child: InspectRegion
+            child:
+              InspectRegion: {look: 1.0}
 
   # Nav2-style round-robin recoveries: each failure tries the next one
   Recoveries:

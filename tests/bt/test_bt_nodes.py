@@ -225,6 +225,43 @@ def test_timeout_halts_inspection_and_cancels_its_handle(tmp_path):
     assert robot.current.goal == Pose2D(1, 0, 0) and root.status == Status.RUNNING
 
 
+LOOK = """
+root:
+  Preempt:
+    children:
+      - Sequence: {memory: false, children: [RegionAvailable, {InspectRegion: {look: 1.0}}]}
+      - FollowCoverage
+"""
+
+
+def test_inspection_holds_still_for_its_look_before_releasing_the_region(tmp_path):
+    root, robot, server, ctx, clock = make(tmp_path, LOOK)
+    root.tick_once()
+    assert ctx.waypoints.offer(PriorityWaypoint("reg-1", Pose2D(5, 5, 1.0)), clock.now())
+    root.tick_once()
+    robot.current.succeed()
+    goals = len(robot.goals)
+    for _ in range(9):                                     # 0.9 s of the 1 s look: no release, no new goal
+        root.tick_once()
+        clock.advance(0.1)
+        assert server.released == [] and len(robot.goals) == goals and ctx.state == "inspecting"
+    clock.advance(0.1)
+    root.tick_once()
+    assert server.released == [("r1", "reg-1", True)]
+    assert robot.goals[-1] == Pose2D(1, 0, 0)              # coverage resumes once the look is over
+
+
+def test_an_inspection_halted_while_looking_gives_the_region_back(tmp_path):
+    root, robot, server, ctx, clock = make(tmp_path, LOOK)
+    root.tick_once()
+    ctx.waypoints.offer(PriorityWaypoint("reg-2", Pose2D(5, 5, 1.0)), clock.now())
+    root.tick_once()
+    robot.current.succeed()
+    root.tick_once()
+    root.stop(Status.INVALID)
+    assert server.released == [("r1", "reg-2", False)]
+
+
 def test_replan_restarts_follow_coverage_on_new_plan(tmp_path):
     root, robot, server, ctx, clock = make(tmp_path, "root: FollowCoverage")
     root.tick_once()

@@ -364,17 +364,17 @@ def test_fallback_dijkstra_matches_the_navgrid_distance_field():
 def test_viewpoint_parameters_are_checked():
     from live_bt.team.viewpoints import ViewpointParams
 
-    assert ViewpointParams.from_dict({"standoff": 2.0, "angles": 16}).angles == 16
+    assert ViewpointParams.from_dict({"standoff": 2.0}).standoff == 2.0
     with pytest.raises(InputError, match="'stand_off'"):
         ViewpointParams.from_dict({"stand_off": 2.0}, "mission.yaml:30")
-    with pytest.raises(InputError, match="rings"):
-        ViewpointParams(rings=0)
+    with pytest.raises(InputError, match="min_standoff"):
+        ViewpointParams(min_standoff=-1.0)
     ng = _navgrid()
     with pytest.raises(InputError, match="standof"):
         priority_waypoint(_region(6.0, 5.0), ng, CameraModel(), TWO_ROOMS, standof=1.0)
     wp = priority_waypoint(_region(6.0, 5.0), ng, CameraModel(max_range=4.0), TWO_ROOMS, standoff=3.0,
                            standoff_weight=100.0)
-    assert math.hypot(wp.x - 6.0, wp.y - 5.0) == pytest.approx(3.0, abs=0.6)
+    assert math.hypot(wp.x - 6.0, wp.y - 5.0) == pytest.approx(3.0, abs=0.1)
 
 
 def test_an_unreachable_viewpoint_is_not_a_missing_one():
@@ -454,3 +454,43 @@ def test_runtime_drops_teammates_bodies_and_places_fovs_with_the_aligned_pose():
     for lidar, camera in server.fovs:                                 # the FoVs start at the aligned pose
         assert math.hypot(lidar.origin[0] - truth.x, lidar.origin[1] - truth.y) < 0.03
         assert camera.origin == lidar.origin
+
+
+def _slot_world(crack: float = 0.0):
+    """A 6 m x 6 m room with a 0.8 m wide, 3 m deep dead-end slot in its north wall; ``crack`` opens the slot's
+    back wall by that much at its west corner (a scanned map's gap)."""
+    x0, x1 = 2.6, 3.4
+    return np.array([[0, 0, 6, 0], [6, 0, 6, 6], [6, 6, x1, 6], [x1, 6, x1, 9], [x1, 9, x0 + crack, 9],
+                     [x0, 9, x0, 6], [x0, 6, 0, 6], [0, 6, 0, 0], [x0 - 2.0, 9.0 + crack, x0 + 2.0, 9.0 + crack]],
+                    float)
+
+
+def test_a_region_deep_in_a_narrow_slot_is_viewed_from_the_slot_mouth():
+    segs = _slot_world()
+    ng = NavGrid(rasterize(segs, 0.05), inflation=0.3)     # the 0.8 m slot is too narrow to enter
+    cam = CameraModel(hfov=math.radians(58), max_range=4.0)
+    wp = priority_waypoint(_region(2.8, 8.6), ng, cam, segs, robot_xy=(1.0, 1.0))
+    assert wp is not None
+    assert 2.6 < wp.x < 3.4 and wp.y < 6.0                 # in line with the slot, outside it
+    assert math.hypot(wp.x - 2.8, wp.y - 8.6) <= 0.9 * 4.0 + 1e-9
+    assert abs(wp.yaw - math.atan2(8.6 - wp.y, 2.8 - wp.x)) < 1e-9
+
+
+def test_a_crack_between_map_lines_is_no_line_of_sight():
+    # a room split by a wall at x = 3 with a 3 cm crack at y = 3: the west half sees the east half only through it
+    segs = np.array([[0, 0, 6, 0], [6, 0, 6, 6], [6, 6, 0, 6], [0, 6, 0, 0], [3, 0, 3, 2.985], [3, 3.015, 3, 6]])
+    ng = NavGrid(rasterize(segs, 0.05), inflation=0.3)
+    cam = CameraModel(hfov=math.radians(58), max_range=4.0)
+    assert priority_waypoint(_region(4.0, 3.0), ng, cam, segs, robot_xy=(1.0, 1.0)) is None
+    through = priority_waypoint(_region(4.0, 3.0), ng, cam, segs, robot_xy=(1.0, 1.0), los_width=0.0)
+    assert through is not None and through.x < 3.0 and abs(through.y - 3.0) < 0.1
+
+
+def test_viewpoints_keep_a_margin_beyond_the_inflation():
+    segs = _slot_world()
+    ng = NavGrid(rasterize(segs, 0.05), inflation=0.3)
+    cam = CameraModel(hfov=math.radians(58), max_range=4.0)
+    for margin in (0.0, 0.1, 0.3):
+        wp = priority_waypoint(_region(2.8, 8.6), ng, cam, segs, clearance_margin=margin)
+        r, c = ng.world_to_cell(np.array([[wp.x, wp.y]]))
+        assert ng.clearance[r[0], c[0]] >= 0.3 + margin
