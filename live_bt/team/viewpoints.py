@@ -39,7 +39,8 @@ class ViewpointParams:
     range_fraction: float = 0.9
     standoff_weight: float = 2.0   # metres of path traded for one metre off the preferred standoff
     los_margin: float = 0.1        # the line of sight stops this short of the region (it sits on a surface)
-    los_width: float = 0.1         # the sight line's width (m): a crack between a scanned map's lines is no window
+    los_width: float = 0.25        # the sight band's width (m): 0.25 m of the target in view, about 32 px at 4 m (the
+                                   # difficulty rule's camera); a crack between a scanned map's lines is no window
     clearance_margin: float = 0.1  # m a viewpoint keeps beyond the grid's inflation, as robots keep a margin
                                    # beyond their footprint (and move a goal that does not, out of sight)
 
