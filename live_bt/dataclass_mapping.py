@@ -3,7 +3,8 @@
 One builder for every ``from_dict`` of a config dataclass (robot model, perception, team, plugins). The
 caller picks the exception type: a plain one (KeyError, ValueError) gets the message, an InputError also
 the location ``where`` and the offending key. Nested dataclasses, angles written in degrees, aliases
-and per-value conversion are options; range checks stay in the dataclasses' ``__post_init__``.
+and per-value conversion are options; NaN is refused for every field, infinity unless the field's metadata
+is INFINITE_OK; range checks stay in the dataclasses' ``__post_init__``.
 """
 
 from __future__ import annotations
@@ -19,6 +20,8 @@ T = TypeVar("T")
 
 # alias key -> (field it sets, fn(alias value, the whole mapping) -> field value)
 Aliases = Mapping[str, tuple[str, Callable[[Any, Mapping[str, Any]], Any]]]
+# dataclass field metadata of a number that may be infinite (meaning "never"): field(default=..., metadata=INFINITE_OK)
+INFINITE_OK: Mapping[str, Any] = {"infinite": True}
 # fn(dotted key, value, the dataclass field) -> value; raises ValueError or TypeError naming the key
 Convert = Callable[[str, Any, Field], Any]
 
@@ -88,6 +91,10 @@ def dataclass_from_mapping(cls: type[T], data: Mapping[str, Any] | None, what: s
                                     prefix + key)
         else:
             given[key] = value
+    for key, value in given.items():     # NaN never; infinity only where the field says it means "never"
+        if isinstance(value, float) and not math.isfinite(value) and not (
+                math.isinf(value) and key in by_name and by_name[key].metadata.get("infinite")):
+            raise _error(error, f"{prefix}{key} must be a finite number, got {value}", where, prefix + key)
     kwargs = {**(defaults or {}), **given, **(extra or {})}
     missing = [f.name for f in fields(cls) if f.default is MISSING and f.default_factory is MISSING
                and f.name not in kwargs]

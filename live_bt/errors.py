@@ -42,10 +42,11 @@ class InputError(LiveBtError):
 
 
 class ValidationFailed(LiveBtError):
-    """One or more problems found in a mission, world or YAML file; ``errors`` lists each InputError in file order."""
+    """One or more problems found in a mission, world or YAML file; ``errors`` lists each InputError in file order,
+    each once (a file read twice, e.g. included by two files, reports its problems once)."""
 
     def __init__(self, errors: list[InputError]):
-        self.errors = sorted(errors, key=_order)
+        self.errors = sorted({str(e): e for e in errors}.values(), key=_order)
         n = len(self.errors)
         lines = [f"{n} problem{'s' if n != 1 else ''} found:"] + [f"  {e}" for e in self.errors]
         super().__init__("\n".join(lines))
@@ -54,6 +55,15 @@ class ValidationFailed(LiveBtError):
 def _order(err: InputError) -> tuple[str, int, int, str]:
     loc = err.location or SourceLocation("")
     return (loc.file, loc.line, loc.column, str(err))
+
+
+def brief(value: object, limit: int = 60) -> str:
+    """``repr(value)`` cut to its first line and ``limit`` characters: what a message may quote of the input."""
+    text = repr(value)
+    first = text.split("\\n", 1)[0].split("\n", 1)[0]
+    if len(first) > limit:
+        first = first[:limit]
+    return first + ("..." if first != text else "")
 
 
 class MapFormatError(InputError):

@@ -20,16 +20,22 @@ REQUIRED: Any = _Required()
 
 TYPES = ("float", "int", "bool", "str", "choice", "pose", "str_list", "mapping", "any")
 
+MAX_RATE = 100.0              # Hz: ticks, localization steps, sensor rates
+MAX_TIME_LIMIT = 7 * 86400.0  # s of mission time a run may be given (a week)
+
 
 @dataclass(frozen=True)
 class Param:
-    """One parameter: ``type`` in TYPES, ``default`` (REQUIRED when it must be given), ``doc``."""
+    """One parameter: ``type`` in TYPES, ``default`` (REQUIRED when it must be given), ``doc``; a number's range
+    is [``minimum``, ``maximum``] (``minimum`` excluded when ``positive``), so no input asks for unbounded work."""
 
     type: str
     default: Any = REQUIRED
     doc: str = ""
     choices: tuple = ()
     minimum: float | None = None
+    maximum: float | None = None
+    positive: bool = False
 
     def __post_init__(self) -> None:
         if self.type not in TYPES:

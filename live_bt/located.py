@@ -19,6 +19,9 @@ SCALAR_TAGS = {f"tag:yaml.org,2002:{t}" for t in ("str", "int", "float", "bool",
 
 COLLECTION_TAGS = {"tag:yaml.org,2002:map", "tag:yaml.org,2002:seq"}
 
+MAX_BYTES = 4_000_000   # a mission, tree, world or map YAML file (the largest shipped one is under 20 kB)
+MAX_DEPTH = 150         # nesting of mappings and lists (a tree node takes up to 3 levels)
+
 
 class YMap(dict):
     """A mapping from a YAML file; ``loc`` is where it starts, ``key_loc``/``val_loc`` per key."""
@@ -127,28 +130,60 @@ class _Builder:
             return None
 
 
+def read_text(path: str | Path, display: str | None = None, limit: int = MAX_BYTES, what: str = "file") -> str:
+    """A UTF-8 text file of at most ``limit`` bytes; every failure is an InputError naming the file (``what``
+    says which kind of file it is)."""
+    path = Path(path)
+    file = SourceLocation(display or str(path))
+    try:
+        with open(path, "rb") as fh:
+            raw = fh.read(limit + 1)
+    except FileNotFoundError:
+        raise InputError(f"cannot read {what}: file not found", file) from None
+    except IsADirectoryError:
+        raise InputError(f"cannot read {what}: is a folder, not a file", file) from None
+    except OSError as exc:
+        raise InputError(f"cannot read {what}: {exc.strerror}", file) from None
+    if len(raw) > limit:
+        raise InputError(f"{what} larger than {limit // 1_000_000} MB", file)
+    try:
+        return raw.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        line = raw[:exc.start].count(b"\n") + 1
+        raise InputError(f"not a UTF-8 text {what} (byte {exc.start})", SourceLocation(file.file, line)) from None
+
+
 def load_located(path: str | Path, display: str | None = None) -> Any:
     """Load one YAML file into YMap/YList/scalars (an empty file is an empty YMap); errors carry file:line:column."""
-    path = Path(path)
     file = display or str(path)
-    try:
-        text = path.read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise InputError("file not found", SourceLocation(file)) from None
-    except UnicodeDecodeError as exc:
-        raise InputError(f"not a UTF-8 text file (byte {exc.start})", SourceLocation(file)) from None
-    except OSError as exc:
-        raise InputError(f"cannot read file: {exc.strerror}", SourceLocation(file)) from None
-    data = parse_located(text, file)
+    data = parse_located(read_text(path, file), file)
     return YMap(SourceLocation(file, 1, 1)) if data is None else data
+
+
+def _check_depth(text: str, file: str) -> None:
+    """Refuse nesting deeper than MAX_DEPTH before composing (the composer recurses per level)."""
+    depth = 0
+    for event in yaml.parse(text, Loader=yaml.SafeLoader):
+        if isinstance(event, yaml.CollectionStartEvent):
+            depth += 1
+            if depth > MAX_DEPTH:
+                raise InputError(f"nested deeper than {MAX_DEPTH} levels", SourceLocation(
+                    file, event.start_mark.line + 1, event.start_mark.column + 1))
+        elif isinstance(event, yaml.CollectionEndEvent):
+            depth -= 1
 
 
 def parse_located(text: str, file: str) -> Any:
     """YAML text of ``file`` into YMap/YList/scalars, None for an empty document.
 
-    A syntax error raises InputError; problems in the content (tags, duplicate or merge keys, alias
-    cycles) raise ValidationFailed listing each; alias expansion past MAX_NODES raises InputError."""
+    A syntax error, text above MAX_BYTES or nesting past MAX_DEPTH raises InputError; problems in the content
+    (tags, duplicate or merge keys, alias cycles) raise ValidationFailed listing each; alias expansion past
+    MAX_NODES raises InputError."""
+    if len(text) > MAX_BYTES:
+        raise InputError(f"larger than {MAX_BYTES // 1_000_000} MB: not a mission, tree, world or map file",
+                         SourceLocation(file))
     try:
+        _check_depth(text, file)
         node = yaml.compose(text, Loader=yaml.SafeLoader)
     except yaml.MarkedYAMLError as exc:
         mark = exc.problem_mark or exc.context_mark

@@ -16,9 +16,10 @@ import numpy as np
 from ..bt.context import RobotContext
 from ..clock import Clock, SimClock
 from ..coverage.team import RobotSpec
-from ..errors import InputError, ParameterError, SourceLocation, UnknownParameterError
+from ..errors import InputError, SourceLocation
 from ..geometry import Pose2D
 from ..mission.loader import Mission, RobotEntry, load_mission
+from ..mission.plugin_params import refused
 from ..mission.tree_spec import build_tree
 from ..perception.feature_classifier import ClassifierParams, FeatureClassifier
 from ..perception.region_tracker import RegionParams, RegionTracker
@@ -96,28 +97,13 @@ def plugin_context(choice: RunChoice, clock: Clock) -> PluginContext:
     return PluginContext(clock=clock, world=choice.world, seed=choice.seed, targets=tuple(choice.targets))
 
 
-def _refused(entry: RobotEntry, call):
-    """``call()``, with a plugin's complaint about its params reported where the mission gives them."""
-    prefix = f"plugin '{entry.plugin}' refused its parameters: "
-    try:
-        return call()
-    except UnknownParameterError as exc:
-        key = f"params.{exc.key}" if exc.key else "params"
-        raise exc.located(entry.params_loc, key, prefix) from None
-    except InputError as exc:
-        raise ParameterError(prefix + exc.message, entry.params_loc,
-                             f"params.{exc.key}" if exc.key else "params") from None
-    except (KeyError, ValueError, TypeError) as exc:
-        raise ParameterError(prefix + str(exc.args[0] if exc.args else exc), entry.params_loc, "params") from None
-
-
 def build_robot(choice: RunChoice, entry: RobotEntry, context: PluginContext,
                 plugin: type[RobotPlugin] | None = None, params: dict | None = None) -> RobotPlugin:
     """Robot ``entry`` of the run, built by its plugin class (or by ``plugin`` with ``params``, to reach it)."""
     cls = plugin or load_plugin(entry.plugin)
     params = dict(entry.params if params is None else params)
     ctx = context.for_robot(start_pose(choice, entry))
-    return _refused(entry, lambda: cls.create(entry.name, entry.model, params, ctx))
+    return refused(entry.plugin, entry.params_loc, lambda: cls.create(entry.name, entry.model, params, ctx))
 
 
 def build_robots(choice: RunChoice, context: PluginContext) -> dict[str, RobotPlugin]:
@@ -126,14 +112,9 @@ def build_robots(choice: RunChoice, context: PluginContext) -> dict[str, RobotPl
 
 
 def check_plugin_params(mission: Mission, initial_condition: int = 0) -> None:
-    """Check every robot's ``params`` without running: bad ones fail at validation, naming the file and line.
-
-    Each plugin class's ``check_params`` runs (it opens nothing). Simulated robots are also built once in
-    a throwaway run, which checks what only the whole team shows (world params that disagree, start poses).
-    """
-    for entry in mission.team:
-        cls = load_plugin(entry.plugin)
-        _refused(entry, lambda c=cls, e=entry: c.check_params(e.model, dict(e.params)))
+    """Build the simulated robots once in a throwaway run: what only the whole team shows (world params that
+    disagree, start poses) fails at validation, naming the file and line. Each plugin's own ``check_params``
+    ran in ``load_mission``."""
     simulated = [e for e in mission.team if load_plugin(e.plugin).simulated]
     if mission.world is None or not simulated:
         return

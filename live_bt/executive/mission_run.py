@@ -2,7 +2,9 @@
 
 ``run_mission`` ticks every robot's behavior tree on the mission clock until every target is found,
 the team has finished or failed, or the time limit passes, then writes the run directory (result.json,
-plots, bag) through live_bt.results.writer and returns the result record.
+plots, bag) through live_bt.results.writer and returns the result record. While it runs, the directory
+holds events.jsonl and a result.json marked ``"complete": false`` (live_bt.results.run_dir); an interrupt
+(Ctrl-C, SIGTERM) ends the run as ``interrupted`` with its record written, then propagates.
 """
 
 from __future__ import annotations
@@ -18,8 +20,9 @@ from ..coverage import makespan_of
 from ..geometry import Pose2D
 from ..mission.loader import Mission
 from ..results.result_record import build_result
+from ..results.run_dir import EVENTS_FILE, RunRecord, prepare_run_dir
 from ..results.run_log import RunLog
-from ..results.writer import write_run
+from ..results.writer import RESULT_FILE, write_run
 from ..robot import FailureReason
 from .assembly import (
     RunChoice,
@@ -33,6 +36,8 @@ from .assembly import (
 from .runtime import RobotRuntime
 
 Progress = Callable[[dict[str, Any]], None]
+
+INTERRUPTED = "interrupted"
 
 
 def experiment_setting(mission: Mission) -> str:
@@ -69,6 +74,7 @@ class MissionRun:
         self.events: list[tuple[float, str]] = []
         self._found_before = 0
         self._announced: set[str] = set()
+        self.record: RunRecord | None = None      # the run directory fed as the run goes, when there is one
 
     def step(self) -> str | None:
         """One tick of the whole team; returns why the mission ended, or None while it goes on."""
@@ -118,6 +124,8 @@ class MissionRun:
     def _event(self, t: float, text: str) -> None:
         self.events.append((t, text))
         self.log.event(t, text)
+        if self.record is not None:
+            self.record.event(t, text)
 
     def snapshot(self) -> dict[str, Any]:
         return {"mission": self.mission.name, "t": self.clock.now(), "found": len(self.server.found_targets()),
@@ -125,12 +133,23 @@ class MissionRun:
                 "robots": [rt.status() for rt in self.runtimes], "events": self.events}
 
     def run(self, progress: Progress | None = None) -> str:
-        while True:
-            reason = self.step()
-            if progress is not None:
-                progress(self.snapshot())
-            if reason is not None:
-                break
+        """Tick to the end; a KeyboardInterrupt ends the run as ``interrupted`` (the robots stopped), then
+        propagates."""
+        try:
+            while True:
+                reason = self.step()
+                if progress is not None:
+                    progress(self.snapshot())
+                if reason is not None:
+                    break
+                if self.record is not None and self.record.due():
+                    self.record.partial(self.result(), RESULT_FILE)
+        except KeyboardInterrupt:
+            self._finish(INTERRUPTED)
+            raise
+        return self._finish(reason)
+
+    def _finish(self, reason: str) -> str:
         self.end_reason = reason
         for rt in self.runtimes:
             rt.log_plan(self.clock.now())
@@ -170,20 +189,41 @@ def run_mission(mission: Mission | str | os.PathLike, seed: int | None = None, i
 
     ``mission``: a Mission, a path or a shipped mission name; ``targets``: index of the world's target
     set; ``overrides``: robot name -> plugin; ``progress(snapshot)`` is called every tick; the run
-    directory is written to ``out_dir`` when given.
+    directory is written to ``out_dir`` when given (checked before the run starts, fed as it goes).
     """
     wall0 = time.perf_counter()
+    out = prepare_run_dir(out_dir, bag=bag) if out_dir is not None else None
     run = prepare_run(mission, seed, initial_condition, targets, overrides, time_limit)
+    if out is not None:
+        run.record = RunRecord(out)
     try:
-        run.run(progress)
+        try:
+            run.run(progress)
+        except KeyboardInterrupt:
+            if out is not None:
+                _write_interrupted(run, out, wall0)
+            raise
         result = run.result()
     finally:
         run.close()
+        if run.record is not None:
+            run.record.close()
     result["wall_time"] = round(time.perf_counter() - wall0, 3)
-    if out_dir is not None:
-        path = write_run(Path(out_dir), run.log, result, world=run.world, plots=plots, bag=bag)
+    if out is not None:
+        result["complete"] = True
+        path = write_run(out, run.log, result, world=run.world, plots=plots, bag=bag,
+                         extra_files={"events": EVENTS_FILE})
         result["out_dir"] = str(path)
     return result
+
+
+def _write_interrupted(run: MissionRun, out: Path, wall0: float) -> None:
+    """The record of an interrupted run: result.json with end_reason ``interrupted`` and ``"complete": false``
+    (no COMPLETE mark, so a bench resume runs it again)."""
+    result = run.result()
+    result["wall_time"] = round(time.perf_counter() - wall0, 3)
+    if run.record is not None:
+        run.record.partial(result, RESULT_FILE)
 
 
 __all__ = ["MissionRun", "prepare_run", "run_mission", "experiment_setting"]

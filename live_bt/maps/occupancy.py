@@ -19,12 +19,16 @@ from pathlib import Path
 import numpy as np
 import yaml
 
-from ..errors import MapFormatError, SourceLocation
+from ..errors import InputError, MapFormatError, SourceLocation
 from ..geometry import Pose2D
+from ..located import read_text
 from .grid_frame import GridFrame
+from .vectormap import MAX_EXTENT
 
 UNKNOWN, FREE, OCCUPIED = -1, 0, 100
 MODES = ("trinary", "scale", "raw")
+MAX_RESOLUTION = 10.0       # m per pixel of a map_server map
+MAX_PIXELS = 100_000_000    # pixels of a map image, checked from its header before any allocation
 
 
 @dataclass
@@ -171,6 +175,9 @@ def _pgm_header(buf: bytes, path: str) -> tuple[str, int, int, int, int, int]:
     width, height, maxval = fields
     if width <= 0 or height <= 0:
         raise MapFormatError(f"PGM size {width} x {height} is empty", SourceLocation(path, line))
+    if width * height > MAX_PIXELS:
+        raise MapFormatError(f"PGM size {width} x {height} is more than {MAX_PIXELS:.3g} pixels",
+                             SourceLocation(path, line))
     if not 0 < maxval < 65536:
         raise MapFormatError(f"PGM maxval {maxval} outside 1..65535", SourceLocation(path, line))
     if pos >= n:
@@ -182,6 +189,8 @@ def read_pgm(path: str | Path) -> tuple[np.ndarray, int]:
     """Pixels (H, W) uint16 in image order (top row first) and maxval, from a P2 or P5 file."""
     path = str(path)
     try:
+        if Path(path).stat().st_size > 8 * MAX_PIXELS:     # P2 text takes up to 6 bytes a pixel
+            raise MapFormatError(f"image larger than {8 * MAX_PIXELS // 1_000_000} MB", SourceLocation(path))
         buf = Path(path).read_bytes()
     except OSError as e:
         raise MapFormatError(f"cannot read image: {e.strerror}", SourceLocation(path)) from None
@@ -275,11 +284,9 @@ def read_ros_map_yaml(yaml_path: str | Path) -> RosMapMeta:
     """Parse and validate a map_server YAML file; errors name file, line and key."""
     path = str(yaml_path)
     try:
-        text = Path(path).read_text()
-    except OSError as e:
-        raise MapFormatError(f"cannot read map YAML: {e.strerror}", SourceLocation(path)) from None
-    except UnicodeDecodeError:
-        raise MapFormatError("map YAML is not text (is this the image?)", SourceLocation(path)) from None
+        text = read_text(path, what="map YAML")
+    except InputError as e:
+        raise MapFormatError(e.message, e.location) from None
     try:
         meta = yaml.safe_load(text)
     except yaml.YAMLError as e:
@@ -300,8 +307,9 @@ def read_ros_map_yaml(yaml_path: str | Path) -> RosMapMeta:
     if not isinstance(image, str) or not image.strip():
         raise MapFormatError(f"expected an image file name, got {image!r}", loc("image"), key="image")
     resolution = _number(meta, "resolution", loc)
-    if resolution <= 0:
-        raise MapFormatError(f"must be positive, got {resolution}", loc("resolution"), key="resolution")
+    if not 0 < resolution <= MAX_RESOLUTION:
+        raise MapFormatError(f"must be positive and at most {MAX_RESOLUTION:g} m per pixel, got {resolution:g}",
+                             loc("resolution"), key="resolution")
     if "origin" not in meta:
         raise MapFormatError("required key missing", loc("origin"), key="origin")
     origin = meta["origin"]
@@ -408,6 +416,11 @@ def load_ros_map(yaml_path: str | Path) -> OccupancyGrid:
     if meta.mode == "raw" and maxval != 255:
         raise MapFormatError(f"mode raw needs an 8-bit image (maxval 255), image {image_path.name} has maxval {maxval}",
                              SourceLocation(str(yaml_path), lines.get("mode", 0)), key="mode")
+    extent = max(pixels.shape) * meta.resolution
+    if extent > MAX_EXTENT:
+        raise MapFormatError(f"the map spans {extent:.3g} m ({max(pixels.shape)} pixels x {meta.resolution:g} m), "
+                             f"more than {MAX_EXTENT:g} m", SourceLocation(str(yaml_path), lines.get("resolution", 0)),
+                             key="resolution")
     data = pixels_to_cells(pixels, maxval, meta, alpha)
     return OccupancyGrid(data, meta.resolution, Pose2D(*meta.origin))
 

@@ -14,11 +14,15 @@ from pathlib import Path
 
 import numpy as np
 
-from ..errors import MapFormatError, SourceLocation
+from ..errors import InputError, MapFormatError, SourceLocation, brief
+from ..located import read_text
 
 MIN_LENGTH = 0.05  # m: shorter segments are dropped on load
 COLLINEAR_ANGLE = 0.01  # rad: directions this close count as parallel
 COLLINEAR_DIST = 0.01  # m: endpoints this close to the other's line count as on it; also the touching gap
+MAX_COORDINATE = 100_000.0  # m: |x|, |y| of any point (a building is far smaller; 1e9 m would be a typo or an attack)
+MAX_EXTENT = 5_000.0  # m a map may span on each axis (grids over it must fit in memory)
+MAX_MAP_BYTES = 50_000_000  # a vector map file (GDC1, the largest real one here, is 71 kB)
 
 
 @dataclass
@@ -168,11 +172,24 @@ def _parse_txt(text: str, path: str) -> np.ndarray:
         try:
             vals = [float(p) for p in parts]
         except ValueError:
-            raise MapFormatError(f"non-numeric field in {body!r}", SourceLocation(path, i)) from None
+            raise MapFormatError(f"non-numeric field in {brief(body)}", SourceLocation(path, i)) from None
         if not all(np.isfinite(vals)):
-            raise MapFormatError(f"non-finite field in {body!r}", SourceLocation(path, i))
+            raise MapFormatError(f"non-finite field in {brief(body)}", SourceLocation(path, i))
+        if max(abs(v) for v in vals) > MAX_COORDINATE:
+            raise MapFormatError(f"a coordinate beyond {MAX_COORDINATE:g} m in {brief(body)}", SourceLocation(path, i))
         rows.append(vals)
-    return np.array(rows, dtype=float).reshape(-1, 4)
+    return _bounded(np.array(rows, dtype=float).reshape(-1, 4), path)
+
+
+def _bounded(segments: np.ndarray, path: str) -> np.ndarray:
+    """``segments`` when the map fits MAX_EXTENT on each axis (a grid over it can be allocated), else an error."""
+    if len(segments):
+        x, y = segments[:, [0, 2]], segments[:, [1, 3]]
+        for axis, v in (("x", x), ("y", y)):
+            if float(v.max() - v.min()) > MAX_EXTENT:
+                raise MapFormatError(f"the map spans {float(v.max() - v.min()):.3g} m in {axis}, more than "
+                                     f"{MAX_EXTENT:g} m", SourceLocation(path))
+    return segments
 
 
 def _element_lines(text: str) -> list[int]:
@@ -205,6 +222,8 @@ def _parse_json(text: str, path: str) -> np.ndarray:
         data = json.loads(text)
     except json.JSONDecodeError as e:
         raise MapFormatError(f"invalid JSON: {e.msg}", SourceLocation(path, e.lineno, e.colno)) from None
+    except RecursionError:
+        raise MapFormatError("JSON nested too deeply for a vector map", SourceLocation(path, 1)) from None
     if not isinstance(data, list):
         raise MapFormatError('expected a JSON list of {"p0": {x, y}, "p1": {x, y}} segments', SourceLocation(path, 1))
     where = _element_lines(text)
@@ -212,7 +231,7 @@ def _parse_json(text: str, path: str) -> np.ndarray:
     for i, el in enumerate(data):
         loc = SourceLocation(path, where[i] if i < len(where) else 0)
         if not isinstance(el, dict):
-            raise MapFormatError(f"segment {i}: expected an object with p0 and p1, got {el!r}", loc)
+            raise MapFormatError(f"segment {i}: expected an object with p0 and p1, got {brief(el)}", loc)
         vals = []
         for pkey in ("p0", "p1"):
             pt = el.get(pkey)
@@ -221,21 +240,23 @@ def _parse_json(text: str, path: str) -> np.ndarray:
             for c in ("x", "y"):
                 v = pt.get(c)
                 if isinstance(v, bool) or not isinstance(v, int | float) or not np.isfinite(v):
-                    raise MapFormatError(f"segment {i}: expected a finite number, got {v!r}", loc, key=f"{pkey}.{c}")
+                    raise MapFormatError(f"segment {i}: expected a finite number, got {brief(v)}", loc,
+                                         key=f"{pkey}.{c}")
+                if abs(v) > MAX_COORDINATE:
+                    raise MapFormatError(f"segment {i}: a coordinate beyond {MAX_COORDINATE:g} m", loc,
+                                         key=f"{pkey}.{c}")
                 vals.append(float(v))
         rows.append(vals)
-    return np.array(rows, dtype=float).reshape(-1, 4)
+    return _bounded(np.array(rows, dtype=float).reshape(-1, 4), path)
 
 
 def read_segments(path: str | Path) -> np.ndarray:
     """Raw segments of a .txt or .json vector map, without clean-up."""
     path = Path(path)
     try:
-        text = path.read_text()
-    except OSError as e:
-        raise MapFormatError(f"cannot read vector map: {e.strerror}", SourceLocation(str(path))) from None
-    except UnicodeDecodeError:
-        raise MapFormatError("vector map is not text", SourceLocation(str(path))) from None
+        text = read_text(path, limit=MAX_MAP_BYTES, what="vector map")
+    except InputError as e:
+        raise MapFormatError(e.message, e.location) from None
     is_json = path.suffix.lower() == ".json" or text.lstrip().startswith("[")
     return _parse_json(text, str(path)) if is_json else _parse_txt(text, str(path))
 

@@ -5,7 +5,7 @@ from __future__ import annotations
 import math
 from typing import Any
 
-from ..errors import SourceLocation
+from ..errors import SourceLocation, brief
 from ..fields import Param
 from ..located import YMap, location_of
 from .problems import Problems, suggest
@@ -17,7 +17,7 @@ def _type_name(value: Any) -> str:
     if isinstance(value, int):
         return "an integer"
     if isinstance(value, float):
-        return "a number"
+        return "a number" if math.isfinite(value) else "a non-finite number"
     if isinstance(value, str):
         return "a string"
     if value is None:
@@ -40,21 +40,21 @@ def check_value(param: Param, value: Any, loc: SourceLocation, key: str, problem
         if isinstance(value, bool) or not isinstance(value, int | float) or not math.isfinite(value):
             words = "".join(f" or '{c}'" for c in param.choices)
             hint = suggest(value, param.choices) if isinstance(value, str) and param.choices else ""
-            problems.add(f"expected a number{words}, got {_type_name(value)} ({value!r}).{hint}".rstrip("."), loc,
+            problems.add(f"expected a number{words}, got {_type_name(value)} ({brief(value)}).{hint}".rstrip("."), loc,
                          key)
             return None
         value = float(value)
     elif t == "int":
         if isinstance(value, bool) or not isinstance(value, int):
-            problems.add(f"expected an integer, got {_type_name(value)} ({value!r})", loc, key)
+            problems.add(f"expected an integer, got {_type_name(value)} ({brief(value)})", loc, key)
             return None
     elif t == "bool":
         if not isinstance(value, bool):
-            problems.add(f"expected true or false, got {_type_name(value)} ({value!r})", loc, key)
+            problems.add(f"expected true or false, got {_type_name(value)} ({brief(value)})", loc, key)
             return None
     elif t in ("str", "choice"):
         if not isinstance(value, str):
-            problems.add(f"expected a string, got {_type_name(value)} ({value!r})", loc, key)
+            problems.add(f"expected a string, got {_type_name(value)} ({brief(value)})", loc, key)
             return None
         if t == "choice" and value not in param.choices:
             problems.add(f"'{value}' is not one of {', '.join(param.choices)}.{suggest(value, param.choices)}",
@@ -64,12 +64,12 @@ def check_value(param: Param, value: Any, loc: SourceLocation, key: str, problem
         ok = (isinstance(value, list) and len(value) in (2, 3)
               and all(isinstance(v, int | float) and not isinstance(v, bool) for v in value))
         if not ok:
-            problems.add(f"expected a pose [x, y] or [x, y, yaw], got {value!r}", loc, key)
+            problems.add(f"expected a pose [x, y] or [x, y, yaw], got {brief(value)}", loc, key)
             return None
         value = [float(v) for v in value]
     elif t == "str_list":
         if not isinstance(value, list) or not all(isinstance(v, str) for v in value):
-            problems.add(f"expected a list of strings, got {value!r}", loc, key)
+            problems.add(f"expected a list of strings, got {brief(value)}", loc, key)
             return None
         value = list(value)
     elif t == "mapping":
@@ -78,9 +78,14 @@ def check_value(param: Param, value: Any, loc: SourceLocation, key: str, problem
         if not isinstance(value, dict):
             problems.add(f"expected a mapping, got {_type_name(value)}", loc, key)
             return None
-    if param.minimum is not None and isinstance(value, int | float) and value < param.minimum:
-        problems.add(f"must be >= {param.minimum}, got {value}", loc, key)
-        return None
+    if isinstance(value, int | float) and not isinstance(value, bool):
+        low = param.minimum
+        if low is not None and (value <= low if param.positive else value < low):
+            problems.add(f"must be {'>' if param.positive else '>='} {low:g}, got {value:g}", loc, key)
+            return None
+        if param.maximum is not None and value > param.maximum:
+            problems.add(f"must be <= {param.maximum:g}, got {value:g}", loc, key)
+            return None
     return value
 
 

@@ -17,14 +17,17 @@ from typing import Any
 from ..errors import InputError, LiveBtError, SourceLocation, ValidationFailed
 from ..fields import Param
 from ..located import YList, YMap, load_located, location_of
-from ..paths import display_path
+from ..paths import confined, display_path
 from ..perception.feature_classifier import ClassifierParams
 from ..perception.region_tracker import RegionParams
 from ..plugins import installed_plugins, load_plugin
 from ..robot import RobotModel
 from ..team.region_registry import RegistryParams
+from ..team.search_map import SearchMapParams
+from ..team.viewpoints import ViewpointParams
 from ..world.loader import load_world
 from .checks import check_mapping
+from .plugin_params import refused
 from .problems import Problems, suggest
 from .schema import CAMERA, LIDAR, LIVE, MODEL, PLANNER, ROBOT, RUN, SERVER, TOP
 from .tree_spec import TreeDecl, parse_tree
@@ -82,6 +85,19 @@ AUTO_FLOOR, AUTO_FACTOR, AUTO_MARGIN = 900.0, 1.5, 60.0
 
 OWN_KEYS = ("name", "description")
 
+# (section, key, builder): every parameter mapping of a section handed to its owner's from_dict, so validate
+# refuses whatever the run would
+SECTION_PARAMS = (("live", "classifier", ClassifierParams.from_dict), ("live", "regions", RegionParams.from_dict),
+                  ("server", "regions", RegistryParams.from_dict), ("server", "search_map", SearchMapParams.from_dict),
+                  ("server", "viewpoint", ViewpointParams.from_dict))
+
+MAX_GRID_CELLS = 50_000_000   # cells of the server's grid (map extent / server.grid_resolution, squared)
+
+
+def shipped_root() -> Path:
+    """The folder of the installed missions (every mission may read files in it)."""
+    return Path(str(resources.files("live_bt.missions"))).resolve()
+
 
 def shipped_missions() -> dict[str, Path]:
     """The missions shipped in the live_bt.missions package, by name (file stem)."""
@@ -117,7 +133,8 @@ def _merge(base: YMap, over: YMap) -> YMap:
     return out
 
 
-def _load_with_includes(path: Path, problems: Problems, files: list[str], stack: tuple[Path, ...] = ()) -> YMap:
+def _load_with_includes(path: Path, problems: Problems, files: list[str], roots: tuple[Path, ...],
+                        stack: tuple[Path, ...] = ()) -> YMap:
     try:
         data = load_located(path, display_path(path))
     except ValidationFailed as exc:
@@ -141,7 +158,11 @@ def _load_with_includes(path: Path, problems: Problems, files: list[str], stack:
         includes = []
     for i, inc in enumerate(includes):
         item_loc = location_of(includes, i, iloc)
-        target = (path.parent / inc).resolve()
+        try:
+            target = confined(path.parent / inc, roots, item_loc, "include")
+        except InputError as exc:
+            problems.extend([exc])
+            continue
         if not target.is_file():
             near = [p.name for p in path.parent.glob("*.yaml")]
             problems.add(f"included file not found: {display_path(target)}.{suggest(Path(inc).name, near)}",
@@ -150,7 +171,7 @@ def _load_with_includes(path: Path, problems: Problems, files: list[str], stack:
         if target in stack or target == path:
             problems.add(f"include cycle: {' -> '.join(p.name for p in stack + (path, target))}", item_loc, inc)
             continue
-        included = _load_with_includes(target, problems, files, stack + (path,))
+        included = _load_with_includes(target, problems, files, roots, stack + (path,))
         for own_key in OWN_KEYS:                # a mission's name and description are its own, not inherited
             included.pop(own_key, None)
         merged = _merge(merged, included)
@@ -197,8 +218,14 @@ def _check_team(team: Any, loc: SourceLocation, problems: Problems, overrides: d
         model = _check_model(model_data or {}, mloc, problems, f"{prefix}model.")
         if model is None or plugin is None:
             continue
-        out.append(RobotEntry(name, plugin, model, dict(vals.get("params") or {}), nloc,
-                              location_of(item, "params", iloc)))
+        entry = RobotEntry(name, plugin, model, dict(vals.get("params") or {}), nloc, location_of(item, "params", iloc))
+        if check_plugins and plugin in installed:
+            cls = load_plugin(plugin)
+            try:
+                refused(plugin, entry.params_loc, lambda c=cls, e=entry: c.check_params(e.model, dict(e.params)))
+            except InputError as exc:
+                problems.extend([exc])
+        out.append(entry)
     for name in overrides:
         if name not in first_seen:
             problems.add(f"--robot {name}=...: no robot of that name in the team.{suggest(name, first_seen)}",
@@ -226,30 +253,30 @@ def _check_model(data: Any, loc: SourceLocation, problems: Problems, prefix: str
 
 
 def _check_with(builder, data: dict, loc: SourceLocation, key: str, problems: Problems) -> None:
-    """Run another module's ``from_dict`` on a parameter mapping and report its complaint at ``loc``."""
+    """Run another module's ``from_dict`` on a parameter mapping and report its complaint at the key at fault."""
     try:
         builder(dict(data))
     except InputError as exc:
         sub = f"{key}.{exc.key}" if exc.key else key
-        problems.add(exc.message, loc, sub)
+        first = str(exc.key).split(".", 1)[0] if exc.key else None
+        at = location_of(data, first, loc) if first in data else loc
+        problems.add(exc.message, at, sub)
     except (KeyError, ValueError, TypeError) as exc:
         msg = exc.args[0] if exc.args else str(exc)
         problems.add(str(msg), loc, key)
 
 
-def _check_section_params(live: dict, server: dict, data: YMap, problems: Problems) -> None:
-    """Hand LIVE / server parameter mappings to their owners' from_dict so a typo fails before the first tick."""
-    live_map, server_map = data.get("live"), data.get("server")
-    checks = [(ClassifierParams.from_dict, live.get("classifier"), live_map, "live.classifier"),
-              (RegionParams.from_dict, live.get("regions"), live_map, "live.regions"),
-              (RegistryParams.from_dict, server.get("regions"), server_map, "server.regions")]
-    for builder, value, parent, key in checks:
+def _check_section_params(sections: dict[str, dict], data: YMap, problems: Problems) -> None:
+    """Hand every parameter mapping of SECTION_PARAMS to its owner's from_dict, so a typo or a bad value fails
+    before the first tick, at its line."""
+    for section, sub, builder in SECTION_PARAMS:
+        value = sections[section].get(sub)
         if value:
-            sub = key.split(".", 1)[1]
-            _check_with(builder, value, location_of(parent, sub, data.loc), key, problems)
+            parent = data.get(section)
+            _check_with(builder, value, location_of(parent, sub, data.loc), f"{section}.{sub}", problems)
 
 
-def _check_world(mission: Mission, wloc: SourceLocation, problems: Problems) -> None:
+def _check_world(mission: Mission, data: YMap, wloc: SourceLocation, problems: Problems) -> None:
     try:
         world = load_world(mission.world_path)
     except ValidationFailed as exc:
@@ -263,6 +290,21 @@ def _check_world(mission: Mission, wloc: SourceLocation, problems: Problems) -> 
         return
     mission.world = world
     ics = list(getattr(world, "initial_conditions", []) or [])
+    run_map = data.get("run")
+    for key, options, what in (("initial_condition", ics, "initial conditions"),
+                               ("targets", list(world.target_sets), "target sets")):
+        k = mission.run.get(key)
+        if k is not None and options and k >= len(options):
+            problems.add(f"index {k} does not exist: the world has {len(options)} {what} (0..{len(options) - 1})",
+                         location_of(run_map, key, data.loc), f"run.{key}")
+    resolution = mission.server.get("grid_resolution")
+    if resolution:
+        xmin, ymin, xmax, ymax = world.map.bounds()
+        cells = ((xmax - xmin) / resolution + 1) * ((ymax - ymin) / resolution + 1)
+        if cells > MAX_GRID_CELLS:
+            problems.add(f"the map ({xmax - xmin:.0f} m x {ymax - ymin:.0f} m) at {resolution:g} m is {cells:.3g} "
+                         f"cells, more than {MAX_GRID_CELLS:.3g}: use a coarser grid_resolution",
+                         location_of(data.get("server"), "grid_resolution", data.loc), "server.grid_resolution")
     for robot in mission.team:
         if "start" in robot.params:
             continue
@@ -276,16 +318,19 @@ def _check_world(mission: Mission, wloc: SourceLocation, problems: Problems) -> 
 
 def load_mission(name_or_path: str | os.PathLike, overrides: dict[str, str] | None = None,
                  check_plugins: bool = True, load_world: bool = True,
-                 world_override: Path | None = None) -> Mission:
-    """Load and validate a mission; raises ValidationFailed (all problems) or InputError (file not found).
+                 world_override: Path | None = None, roots: tuple[Path, ...] = ()) -> Mission:
+    """Load and validate a mission; raises ValidationFailed (all problems of every file, its world's too).
 
     ``world_override`` replaces the mission's ``world`` key (the bench runs shipped missions on other worlds).
+    Files the mission names (include, tree, world) must lie in its folder tree, the installed missions or
+    ``roots``.
     """
     path = resolve_mission(name_or_path)
+    allowed = (path.parent, shipped_root(), *map(Path, roots))
     problems = Problems()
     files: list[str] = []
-    data = _load_with_includes(path, problems, files)
-    problems.raise_if_any()
+    data = _load_with_includes(path, problems, files, allowed)
+    problems.raise_if_any()              # a file that is not YAML leaves nothing to check the rest against
     top = check_mapping(data, TOP, "a mission", data.loc, problems)
     planner = check_mapping(data.get("planner"), PLANNER, "planner", data.loc_of("planner"), problems, "planner.") \
         if "planner" in data else {}
@@ -300,7 +345,10 @@ def load_mission(name_or_path: str | os.PathLike, overrides: dict[str, str] | No
         wloc = SourceLocation("world override")
         world_path = Path(world_override).resolve()
     elif isinstance(top.get("world"), str):
-        world_path = _relative(top["world"], wloc)
+        try:
+            world_path = confined(_relative(top["world"], wloc), allowed, wloc, "world")
+        except InputError as exc:
+            problems.extend([exc])
     if world_path != Path():
         if not world_path.is_file():
             near = [p.name for p in world_path.parent.glob("*.yaml")] if world_path.parent.is_dir() else []
@@ -308,8 +356,8 @@ def load_mission(name_or_path: str | os.PathLike, overrides: dict[str, str] | No
                          wloc, "world")
     tree = TreeDecl(None)
     if "tree" in data:
-        tree = _load_tree(data, problems)
-    _check_section_params(live, server, data, problems)
+        tree = _load_tree(data, problems, allowed)
+    _check_section_params({"live": live, "server": server}, data, problems)
     if run.get("clock") == "wall" and check_plugins:
         installed = installed_plugins()
         for robot in team:
@@ -321,16 +369,20 @@ def load_mission(name_or_path: str | os.PathLike, overrides: dict[str, str] | No
     mission = Mission(name=top.get("name") or path.stem, path=path, description=top.get("description") or "",
                       world_path=world_path, team=team, setting=planner.get("setting", ""), live=live,
                       server=server, run=run, tree=tree, files=files)
-    if load_world and world_path.is_file() and not problems:
-        _check_world(mission, wloc, problems)
+    if load_world and world_path.is_file():
+        _check_world(mission, data, wloc, problems)
     problems.raise_if_any()
     return mission
 
 
-def _load_tree(data: YMap, problems: Problems) -> TreeDecl:
+def _load_tree(data: YMap, problems: Problems, roots: tuple[Path, ...]) -> TreeDecl:
     value, tloc = data["tree"], data.loc_of("tree")
     if isinstance(value, str):
-        tpath = _relative(value, tloc)
+        try:
+            tpath = confined(_relative(value, tloc), roots, tloc, "tree")
+        except InputError as exc:
+            problems.extend([exc])
+            return TreeDecl(None)
         if not tpath.is_file():
             near = [p.name for p in tpath.parent.glob("*.yaml")] if tpath.parent.is_dir() else []
             problems.add(f"tree file not found: {display_path(tpath)}.{suggest(tpath.name, near)}", tloc, "tree")
@@ -343,11 +395,11 @@ def _load_tree(data: YMap, problems: Problems) -> TreeDecl:
         except InputError as exc:
             problems.extend([exc])
             return TreeDecl(None)
-        tree = parse_tree(tdata, getattr(tdata, "loc", tloc), tpath.parent, problems)
+        tree = parse_tree(tdata, getattr(tdata, "loc", tloc), tpath.parent, problems, roots=roots)
         tree.files.insert(0, display_path(tpath))
         return tree
     if isinstance(value, dict):
-        return parse_tree(value, tloc, Path(tloc.file).parent, problems)
+        return parse_tree(value, tloc, Path(tloc.file).parent, problems, roots=roots)
     problems.add("'tree' must be a tree file path or a mapping with 'root'", tloc, "tree")
     return TreeDecl(None)
 

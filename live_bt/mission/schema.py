@@ -18,7 +18,7 @@ from typing import Any
 
 from ..bt.registry import node_types
 from ..coverage.settings import SETTINGS
-from ..fields import REQUIRED, Param
+from ..fields import MAX_RATE, MAX_TIME_LIMIT, REQUIRED, Param
 from ..plugins import GROUP, default_plugin, installed_plugins
 from ..robot import CameraModel, LidarModel, RobotModel
 
@@ -45,10 +45,10 @@ LIVE: dict[str, Param] = {
     "enabled": Param("bool", False, "classify lidar points (LTF/STF/DF), track inspection regions, insert "
                                     "priority waypoints"),
     "min_priority_interval": Param("float", 30.0, "seconds between two priority waypoints of one robot (the "
-                                                  "paper's maximum rate)", minimum=0.0),
+                                                  "paper's maximum rate)", minimum=0.0, maximum=MAX_TIME_LIMIT),
     "skip_observed": Param("bool", False, "skip global waypoints whose area is already observed"),
     "observed_fraction": Param("float", 0.95, "with skip_observed: a waypoint is observed when this fraction of "
-                                              "the cells around it is lidar-seen", minimum=0.0),
+                                              "the cells around it is lidar-seen", minimum=0.0, maximum=1.0),
     "classifier": Param("mapping", {}, "FeatureClassifier parameters (EnML-like: sigma, thresholds, history)"),
     "regions": Param("mapping", {}, "RegionTracker parameters (pooling radius, LTF distance, expiry)"),
 }
@@ -57,8 +57,8 @@ SERVER: dict[str, Param] = {
     "reallocate_on_failure": Param("bool", False, "replan the survivors over a failed robot's unfinished work "
                                                   "(beyond the paper; the live_realloc setting)"),
     "heartbeat_timeout": Param("float", 5.0, "seconds without an observation before a robot counts as lost",
-                               minimum=0.0),
-    "grid_resolution": Param("float", 0.1, "search map / planning grid cell size (m)", minimum=0.01),
+                               minimum=0.0, maximum=3600.0, positive=True),
+    "grid_resolution": Param("float", 0.1, "search map / planning grid cell size (m)", minimum=0.01, maximum=5.0),
     "search_map": Param("mapping", {}, "SearchMap parameters (sensor model)"),
     "regions": Param("mapping", {}, "team region registry parameters"),
     "viewpoint": Param("mapping", {}, "priority-waypoint viewpoint search (standoff etc.)"),
@@ -67,11 +67,12 @@ SERVER: dict[str, Param] = {
 RUN: dict[str, Param] = {
     "time_limit": Param("float", 900.0, "seconds of mission time before the run stops, or `auto`: "
                                         "max(900, 1.5 x the team plan's makespan + 60)", minimum=0.0,
-                        choices=("auto",)),
-    "tick_rate": Param("float", 10.0, "behavior-tree ticks per second of mission time", minimum=0.1),
+                        maximum=MAX_TIME_LIMIT, positive=True, choices=("auto",)),
+    "tick_rate": Param("float", 10.0, "behavior-tree ticks per second of mission time", minimum=0.1,
+                       maximum=MAX_RATE),
     "perception_rate": Param("float", 5.0, "localization steps per second (perception, server, priority offers)",
-                             minimum=0.1),
-    "seed": Param("int", 0, "default seed of the run"),
+                             minimum=0.1, maximum=MAX_RATE),
+    "seed": Param("int", 0, "default seed of the run", minimum=0),
     "initial_condition": Param("int", 0, "default index into the world's initial conditions", minimum=0),
     "targets": Param("int", 0, "default index into the world's target sets", minimum=0),
     "clock": Param("choice", "sim", "sim: simulated time as fast as possible; wall: real time (hardware)",
@@ -89,7 +90,21 @@ ROBOT: dict[str, Param] = {
 }
 
 
-def _dataclass_params(dc: type, docs: dict[str, str] | None = None) -> dict[str, Param]:
+# (minimum, maximum, minimum excluded) of the robot model's numbers: physical ranges, so a model can neither
+# be refused by a plugin at 'params' nor ask for unbounded work (beams, rates)
+MODEL_RANGES: dict[str, tuple[float, float, bool]] = {
+    "footprint_radius": (0.0, 5.0, True), "max_linear_speed": (0.0, 10.0, True),
+    "max_angular_speed": (0.0, 20.0, True)}
+LIDAR_RANGES: dict[str, tuple[float, float, bool]] = {
+    "fov": (0.0, 360.0, True), "beams": (1, 100_000, False), "range_min": (0.0, 100.0, False),
+    "range_max": (0.0, 1000.0, True), "noise_std": (0.0, 10.0, False), "dropout": (0.0, 1.0, False),
+    "rate": (0.0, MAX_RATE, True), "costmap_half_width": (0.0, 100.0, True), "costmap_forward": (0.0, 100.0, True)}
+CAMERA_RANGES: dict[str, tuple[float, float, bool]] = {
+    "hfov": (0.0, 360.0, True), "max_range": (0.0, 1000.0, True), "rate": (0.0, MAX_RATE, True)}
+
+
+def _dataclass_params(dc: type, ranges: dict[str, tuple[float, float, bool]],
+                      docs: dict[str, str] | None = None) -> dict[str, Param]:
     out = {}
     for f in fields(dc):
         default = f.default if f.default is not MISSING else None
@@ -108,13 +123,14 @@ def _dataclass_params(dc: type, docs: dict[str, str] | None = None) -> dict[str,
             default = round(math.degrees(default), 6)
         else:
             doc = (docs or {}).get(f.name, "")
-        out[f.name] = Param(t, default, doc)
+        low, high, positive = ranges.get(f.name, (None, None, False))
+        out[f.name] = Param(t, default, doc, minimum=low, maximum=high, positive=positive)
     return out
 
 
-MODEL: dict[str, Param] = _dataclass_params(RobotModel)
-LIDAR: dict[str, Param] = _dataclass_params(LidarModel)
-CAMERA: dict[str, Param] = _dataclass_params(CameraModel)
+MODEL: dict[str, Param] = _dataclass_params(RobotModel, MODEL_RANGES)
+LIDAR: dict[str, Param] = _dataclass_params(LidarModel, LIDAR_RANGES)
+CAMERA: dict[str, Param] = _dataclass_params(CameraModel, CAMERA_RANGES)
 
 
 def param_schema(param: Param) -> dict[str, Any]:
@@ -139,7 +155,9 @@ def param_schema(param: Param) -> dict[str, Any]:
     else:
         s = {}
     if param.minimum is not None:
-        s["minimum"] = param.minimum
+        s["exclusiveMinimum" if param.positive else "minimum"] = param.minimum
+    if param.maximum is not None:
+        s["maximum"] = param.maximum
     if t in ("float", "int") and param.choices:   # a number, or one of these words
         s = {"anyOf": [s, {"type": "string", "enum": list(param.choices)}]}
     if param.doc:

@@ -21,14 +21,15 @@ import py_trees
 
 from ..bt.registry import node_types
 from ..bt.subtree import SUBTREE
-from ..errors import InputError, SourceLocation
+from ..errors import InputError, SourceLocation, ValidationFailed, brief
 from ..fields import Param
 from ..located import YMap, load_located, location_of
-from ..paths import display_path
+from ..paths import confined, display_path
 from .checks import check_mapping
 from .problems import Problems, suggest
 
 RESERVED = ("name", "children", "child")
+MAX_TREE_NODES = 10_000   # behaviours of one robot's tree once subtrees are expanded
 TREE_FILE_KEYS = ("root", "subtrees", "include")
 
 
@@ -74,7 +75,7 @@ def parse_node(data: Any, loc: SourceLocation, problems: Problems) -> NodeDecl |
     if body is None:
         body = {}
     if not isinstance(body, dict):
-        problems.add(f"the parameters of {type_name} must be a mapping (got {body!r})", bloc, type_name)
+        problems.add(f"the parameters of {type_name} must be a mapping (got {brief(body)})", bloc, type_name)
         return None
     allowed: dict[str, Param] = dict(spec.params)
     allowed["name"] = Param("str", type_name, "display name of this node")
@@ -109,8 +110,9 @@ def parse_node(data: Any, loc: SourceLocation, problems: Problems) -> NodeDecl |
 
 
 def _check_references(decl: NodeDecl, subtrees: dict[str, NodeDecl], problems: Problems,
-                      stack: tuple[str, ...] = ()) -> None:
-    """Every Subtree names a defined subtree and no subtree contains itself."""
+                      stack: tuple[str, ...] = (), checked: set[str] | None = None) -> None:
+    """Every Subtree names a defined subtree and no subtree contains itself; each subtree is walked once."""
+    checked = set() if checked is None else checked
     if decl.type == SUBTREE:
         ref = decl.params.get("tree")
         if ref is None:
@@ -121,25 +123,57 @@ def _check_references(decl: NodeDecl, subtrees: dict[str, NodeDecl], problems: P
         if ref in stack:
             problems.add(f"subtree '{ref}' includes itself ({' -> '.join(stack + (ref,))})", decl.loc, ref)
             return
-        _check_references(subtrees[ref], subtrees, problems, stack + (ref,))
+        if ref in checked:
+            return
+        _check_references(subtrees[ref], subtrees, problems, stack + (ref,), checked)
+        checked.add(ref)
         return
     for child in decl.children:
-        _check_references(child, subtrees, problems, stack)
+        _check_references(child, subtrees, problems, stack, checked)
+
+
+def expanded_size(decl: NodeDecl, subtrees: dict[str, NodeDecl], budget: int = MAX_TREE_NODES,
+                  memo: dict[str, int] | None = None) -> int:
+    """How many behaviours ``decl`` builds with its subtrees expanded (each subtree counted once, memoised);
+    raises TreeTooLarge as soon as the count passes ``budget``. References must have been checked."""
+    memo = {} if memo is None else memo
+    if decl.type == SUBTREE:
+        ref = decl.params["tree"]
+        if ref not in memo:
+            memo[ref] = expanded_size(subtrees[ref], subtrees, budget, memo)
+        return memo[ref]
+    total = 1
+    for child in decl.children:
+        total += expanded_size(child, subtrees, budget, memo)
+        if total > budget:
+            raise TreeTooLarge(total)
+    return total
+
+
+class TreeTooLarge(Exception):
+    """A tree whose expansion passes the node budget (``count`` is the count when it did)."""
+
+    def __init__(self, count: int):
+        super().__init__(count)
+        self.count = count
 
 
 def _load_tree_file(path: Path, problems: Problems) -> Any:
     try:
         return load_located(path, display_path(path))
+    except ValidationFailed as exc:
+        problems.extend(exc.errors)
     except InputError as exc:
         problems.extend([exc])
-    except Exception as exc:  # ValidationFailed from the YAML layer
-        problems.extend(getattr(exc, "errors", []))
     return None
 
 
 def parse_tree(data: Any, loc: SourceLocation, base_dir: Path, problems: Problems,
-               _seen: set[Path] | None = None, need_root: bool = True) -> TreeDecl:
-    """Parse a tree mapping (``root``, ``subtrees``, ``include``), following includes relative to ``base_dir``."""
+               _seen: set[Path] | None = None, need_root: bool = True,
+               roots: tuple[Path, ...] | None = None) -> TreeDecl:
+    """Parse a tree mapping (``root``, ``subtrees``, ``include``), following includes relative to ``base_dir``
+    (each inside ``roots``; default: ``base_dir``'s tree)."""
+    roots = (base_dir,) if roots is None else roots
     seen = set() if _seen is None else _seen
     tree = TreeDecl(None)
     if not isinstance(data, dict):
@@ -157,9 +191,13 @@ def parse_tree(data: Any, loc: SourceLocation, base_dir: Path, problems: Problem
     for i, inc in enumerate(includes):
         item_loc = location_of(includes, i, iloc)
         if not isinstance(inc, str):
-            problems.add(f"an include is a file path, got {inc!r}", item_loc, "include")
+            problems.add(f"an include is a file path, got {brief(inc)}", item_loc, "include")
             continue
-        path = (base_dir / inc).resolve()
+        try:
+            path = confined(base_dir / inc, roots, item_loc, "include")
+        except InputError as exc:
+            problems.extend([exc])
+            continue
         if not path.is_file():
             problems.add(f"included tree file not found: {path}", item_loc, inc)
             continue
@@ -170,7 +208,8 @@ def parse_tree(data: Any, loc: SourceLocation, base_dir: Path, problems: Problem
         sub = _load_tree_file(path, problems)
         if sub is None:
             continue
-        inner = parse_tree(sub, getattr(sub, "loc", item_loc), path.parent, problems, seen, need_root=False)
+        inner = parse_tree(sub, getattr(sub, "loc", item_loc), path.parent, problems, seen, need_root=False,
+                           roots=roots)
         if inner.root is not None:
             problems.add("an included tree file only contributes 'subtrees'; its 'root' is not used",
                          inner.root.loc, "root")
@@ -198,10 +237,17 @@ def parse_tree(data: Any, loc: SourceLocation, base_dir: Path, problems: Problem
     elif need_root:
         problems.add("the tree has no 'root'", loc, "root")
     if need_root:
+        before = len(problems.errors)
         if tree.root is not None:
             _check_references(tree.root, tree.subtrees, problems)
         for decl in tree.subtrees.values():
             _check_references(decl, tree.subtrees, problems)
+        if tree.root is not None and len(problems.errors) == before:
+            try:
+                expanded_size(tree.root, tree.subtrees)
+            except TreeTooLarge as exc:
+                problems.add(f"the tree expands to more than {MAX_TREE_NODES} nodes ({exc.count} counted when the "
+                             "budget ran out): subtrees used too many times", tree.root.loc, "root")
     return tree
 
 

@@ -22,14 +22,15 @@ BAG_DIR = "bag"
 
 
 def write_run(out_dir: str | os.PathLike, run_log: RunLog, result: dict, world: Any = None, plots: bool = True,
-              bag: bool = True) -> Path:
-    """Write the run directory and mark it complete; returns its path. ``world`` defaults to the log's."""
+              bag: bool = True, extra_files: dict[str, str] | None = None) -> Path:
+    """Write the run directory and mark it complete; returns its path. ``world`` defaults to the log's;
+    ``extra_files`` (role -> name) lists files already written into it (the events stream)."""
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     clear_complete(out)
     if world is not None:
         run_log.set_world(world)
-    files = {"result": RESULT_FILE}
+    files = {"result": RESULT_FILE, **(extra_files or {})}
     if plots:
         from .plots import plot_entropy, plot_trajectory  # matplotlib: about a second, runs without plots skip it
 

@@ -20,9 +20,9 @@ from pathlib import Path
 
 import numpy as np
 
-from ..errors import InputError, SourceLocation, ValidationFailed
+from ..errors import InputError, SourceLocation, ValidationFailed, brief
 from ..geometry import Pose2D
-from ..located import YMap, parse_located
+from ..located import YMap, parse_located, read_text
 from ..maps.convert import extract_segments
 from ..maps.occupancy import load_ros_map
 from ..maps.vectormap import VectorMap, load_vectormap
@@ -45,19 +45,46 @@ _TOP_KEYS = ("name", "description", "map", "map_crop", "target_size", "targets",
 
 
 def load_world(path: str | Path) -> World:
-    """Read and check a world file; the map path inside it is relative to the world file's folder."""
+    """Read and check a world file; the map path inside it is relative to the world file's folder.
+
+    Each section is read even when another failed, so every section's first problem is reported at once
+    (one InputError, or a ValidationFailed listing several); geometry is checked once all sections read."""
     path = Path(path)
     r, root = _read_root(path, required=("map", "target_size", "targets"))
-    map_path, vmap = _read_map(r, root, path)
-    world = World(name=r.field(root, "name", "name", "text", path.parent.name or path.stem),
-                  map=vmap, map_path=map_path, target_size=_read_size(r, root), targets=_read_targets(r, root),
-                  path=path)
-    world.clutter = _read_clutter(r, root)
-    world.people = _read_people(r, root)
-    world.initial_conditions, world.initial_condition_names = _read_initial_conditions(r, root)
-    world.target_sets = _read_target_sets(r, root, world.targets)
+    errors: list[InputError] = []
+
+    def section(read, default):
+        try:
+            return read()
+        except ValidationFailed as e:
+            errors.extend(e.errors)
+        except InputError as e:
+            errors.append(e)
+        return default
+
+    map_path, vmap = section(lambda: _read_map(r, root, path), (None, None))
+    name = section(lambda: r.field(root, "name", "name", "text", path.parent.name or path.stem), path.stem)
+    size = section(lambda: _read_size(r, root), None)
+    targets = section(lambda: _read_targets(r, root), None)
+    clutter = section(lambda: _read_clutter(r, root), [])
+    people = section(lambda: _read_people(r, root), [])
+    ics, ic_names = section(lambda: _read_initial_conditions(r, root), ([], []))
+    target_sets = section(lambda: _read_target_sets(r, root, targets), []) if targets is not None else []
+    _raise(errors)
+    world = World(name=name, map=vmap, map_path=map_path, target_size=size, targets=targets, path=path)
+    world.clutter, world.people = clutter, people
+    world.initial_conditions, world.initial_condition_names = ics, ic_names
+    world.target_sets = target_sets
     check_geometry(r, root, world)
     return world
+
+
+def _raise(errors: list[InputError]) -> None:
+    """Raise the one problem as it is, or several as a ValidationFailed."""
+    if len(errors) == 1:
+        raise errors[0]
+    if errors:
+        raise ValidationFailed(errors)
 
 
 def load_world_map(path: str | Path) -> VectorMap:
@@ -68,14 +95,11 @@ def load_world_map(path: str | Path) -> VectorMap:
 
 
 def _read_root(path: Path, required: tuple[str, ...]) -> tuple[Reader, YMap]:
-    try:
-        text = path.read_text()
-    except OSError as e:
-        raise InputError(f"cannot read world file: {e.strerror}", str(path)) from None
+    text = read_text(path, what="world file")
     try:
         root = parse_located(text, str(path))
-    except ValidationFailed as e:  # the world loader reports its first problem, as for every other check
-        raise e.errors[0] from None
+    except ValidationFailed as e:
+        _raise(e.errors)
     r = Reader()
     if root is None:
         raise r.err("empty world file", SourceLocation(str(path), 1, 1), None)
@@ -155,15 +179,15 @@ def _read_targets(r: Reader, root: YMap) -> dict[str, TargetLocation]:
     for name, spec, ln in items:
         key = f"targets.{name}"
         if not isinstance(name, str) or not name.strip():
-            raise r.err(f"a target location name must be a non-empty string, got {name!r}", ln, "targets")
+            raise r.err(f"a target location name must be a non-empty string, got {brief(name)}", ln, "targets")
         if name in targets:
             raise r.err("duplicate target location name", ln, key)
         m = r.mapping(spec, ln, key, allowed=("name", "x", "y", "yaw", "yaw_deg", "difficulty"),
                       required=("x", "y", "difficulty"))
         diff = r.field(m, "difficulty", key, "text")
         if diff not in DIFFICULTIES:
-            raise r.err(f"difficulty must be one of {', '.join(DIFFICULTIES)}, got {diff!r}", m.loc_of("difficulty"),
-                        f"{key}.difficulty")
+            raise r.err(f"difficulty must be one of {', '.join(DIFFICULTIES)}, got {brief(diff)}",
+                        m.loc_of("difficulty"), f"{key}.difficulty")
         targets[name] = TargetLocation(name, r.field(m, "x", key, "number"), r.field(m, "y", key, "number"),
                                        r.yaw(m, key), diff)
     return targets
@@ -257,9 +281,10 @@ def _read_target_sets(r: Reader, root: YMap, targets: dict[str, TargetLocation])
         for j, n in enumerate(s):
             n = r.text(n, s.loc_of(j), f"{key}[{j}]")
             if n not in targets:
-                raise r.err(f"unknown target location {n!r} (known: {', '.join(targets)})", s.loc_of(j), f"{key}[{j}]")
+                raise r.err(f"unknown target location {brief(n)} (known: {', '.join(targets)})", s.loc_of(j),
+                            f"{key}[{j}]")
             if n in names:
-                raise r.err(f"target location {n!r} appears twice in one set", s.loc_of(j), f"{key}[{j}]")
+                raise r.err(f"target location {brief(n)} appears twice in one set", s.loc_of(j), f"{key}[{j}]")
             names.append(n)
         out.append(names)
     return out

@@ -5,7 +5,7 @@ from __future__ import annotations
 import math
 from typing import Any
 
-from ..errors import InputError, SourceLocation
+from ..errors import InputError, SourceLocation, brief
 from ..geometry import Pose2D
 from ..located import YList, YMap
 
@@ -38,14 +38,14 @@ class Reader:
 
     def number(self, value: Any, loc: SourceLocation, key: str, positive: bool = False) -> float:
         if isinstance(value, bool) or not isinstance(value, int | float) or not math.isfinite(value):
-            raise self.err(f"expected a number, got {value!r}", loc, key)
+            raise self.err(f"expected a number, got {brief(value)}", loc, key)
         if positive and value <= 0:
-            raise self.err(f"must be positive, got {value!r}", loc, key)
+            raise self.err(f"must be positive, got {brief(value)}", loc, key)
         return float(value)
 
     def text(self, value: Any, loc: SourceLocation, key: str) -> str:
         if not isinstance(value, str) or not value.strip():
-            raise self.err(f"expected a non-empty string, got {value!r}", loc, key)
+            raise self.err(f"expected a non-empty string, got {brief(value)}", loc, key)
         return value
 
     def field(self, m: YMap, k: str, key: str, kind: str, default: Any = ..., **kw) -> Any:
@@ -80,4 +80,4 @@ def kind_of(value: Any) -> str:
         return "a mapping"
     if isinstance(value, list):
         return "a list"
-    return f"{type(value).__name__} {value!r}"
+    return f"{type(value).__name__} {brief(value)}"

@@ -11,7 +11,7 @@ import pytest
 
 from live_bt import plugins
 from live_bt.clock import SimClock
-from live_bt.errors import InputError, PluginContractError, UnknownParameterError
+from live_bt.errors import InputError, PluginContractError, UnknownParameterError, ValidationFailed
 from live_bt.executive import assembly
 from live_bt.executive.assembly import (
     build_robots,
@@ -153,10 +153,11 @@ def test_unknown_params_are_reported_at_their_line_with_did_you_mean(tmp_path):
     path = tmp_path / "m.yaml"
     path.write_text(text)
     line = next(i + 1 for i, t in enumerate(text.splitlines()) if "xy_per_sqrt" in t)   # where params begin
-    for call in (lambda: check_plugin_params(load_mission(path)), lambda: prepare_run(path)):
-        with pytest.raises(UnknownParameterError) as e:
+    for call in (lambda: load_mission(path), lambda: prepare_run(path)):    # the one check: validate = run
+        with pytest.raises(ValidationFailed) as e:
             call()
-        err = e.value
+        [err] = e.value.errors
+        assert isinstance(err, UnknownParameterError)
         assert err.location.file.endswith("m.yaml") and err.location.line == line and err.key == "params.drift"
         assert err.unknown == ["xy_per_sqrt"] and "xy_per_sqrt_m" in err.valid
         assert err.suggestions() == {"xy_per_sqrt": "xy_per_sqrt_m"}

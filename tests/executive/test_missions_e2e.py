@@ -18,7 +18,8 @@ COMMON = MISSIONS / "common" / "apartment_team.yaml"
 
 def _mission(tmp_path: Path, base: str, team_params: dict[str, dict] | None = None, world: Path | None = None,
              name: str = "variant") -> Path:
-    """A mission file that includes a shipped one, with the team's plugin params (and world) replaced."""
+    """A mission file that includes a shipped one, with the team's plugin params (and world, copied beside it:
+    a mission reads files only in its own folder tree) replaced."""
     doc: dict = {"name": name, "include": [str(MISSIONS / f"{base}.yaml")]}
     if team_params:
         team = yaml.safe_load(COMMON.read_text())["team"]
@@ -26,7 +27,8 @@ def _mission(tmp_path: Path, base: str, team_params: dict[str, dict] | None = No
             robot["params"] = team_params.get(robot["name"], {})
         doc["team"] = team
     if world is not None:
-        doc["world"] = str(world)
+        (tmp_path / "world.yaml").write_text(world.read_text())
+        doc["world"] = "world.yaml"
     path = tmp_path / f"{name}.yaml"
     path.write_text(yaml.safe_dump(doc))
     return path
@@ -94,11 +96,12 @@ def test_team_failure_ends_the_mission_early(tmp_path):
 
 def test_cli_run_is_reproducible_from_the_seed(tmp_path, capsys):
     out = tmp_path / "cli"
-    assert cli_main(["run", "live", "--seed", "4", "--time-limit", "8", "--out", str(out), "--quiet",
-                     "--robot", "hsr=sim"]) == 0
+    status = cli_main(["run", "live", "--seed", "4", "--time-limit", "8", "--out", str(out), "--quiet",
+                       "--robot", "hsr=sim"])
     printed = capsys.readouterr().out
     assert f"results written to {out}" in printed
     first = json.loads((out / "result.json").read_text())
+    assert status == (0 if first["success"] else 1) and first["complete"] is True       # 8 s: not all found
     again = run_mission("live", seed=4, time_limit=8.0, plots=False, bag=False)
     assert again["robots"]["a1"]["path_length"] == first["robots"]["a1"]["path_length"]
     assert again["robots"]["hsr"]["path_length"] == first["robots"]["hsr"]["path_length"]

@@ -11,7 +11,7 @@ import math
 from dataclasses import Field, dataclass, field, replace
 from typing import Any
 
-from live_bt.dataclass_mapping import dataclass_from_mapping
+from live_bt.dataclass_mapping import INFINITE_OK, dataclass_from_mapping
 from live_bt.errors import ParameterError
 from live_bt.geometry import Pose2D
 
@@ -27,7 +27,7 @@ class DriftParams:
     xy_per_sqrt_m: float = 0.012      # m of position random walk per sqrt(m) travelled
     yaw_per_sqrt_m: float = 0.006     # rad of heading random walk per sqrt(m) travelled
     yaw_per_sqrt_rad: float = 0.009   # rad of heading random walk per sqrt(rad) turned (calibrated, see README)
-    correction_tau: float = 90.0      # s; error *= exp(-dt / tau) every step (inf: never corrected)
+    correction_tau: float = field(default=90.0, metadata=INFINITE_OK)  # s; error *= exp(-dt / tau) (inf: never)
 
 
 @dataclass(frozen=True)
