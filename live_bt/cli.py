@@ -1,17 +1,22 @@
 """The ``live-bt`` command: run, tree, validate, schema, docs; bench and the ROS 2 commands are delegated.
 
-Errors in user input (missions, maps, options) are printed as file:line:column messages without a
-traceback and exit with status 2.
+Exit status: 0 all targets found (or the command did its job), 1 the mission failed, 2 an input error
+(missions, worlds, maps, options: printed as file:line:column messages without a traceback), 130
+interrupted (Ctrl-C or SIGTERM; a run writes its record first).
 """
 
 from __future__ import annotations
 
 import argparse
+import signal
 import sys
+import threading
 from pathlib import Path
 
-from .cli_args import add_mission_arg, add_robot_arg, plugin_overrides
+from .cli_args import INDEX, SECONDS, add_mission_arg, add_robot_arg, add_roots_arg, plugin_overrides
 from .errors import LiveBtError
+
+EXIT_OK, EXIT_FAILED, EXIT_INPUT, EXIT_INTERRUPTED = 0, 1, 2, 130
 
 ROS_COMMANDS = ("server", "robot", "sim-ros")
 
@@ -23,14 +28,15 @@ def _parser() -> argparse.ArgumentParser:
     def mission_arg(sp):
         add_mission_arg(sp)
         add_robot_arg(sp)
+        add_roots_arg(sp)
 
     r = sub.add_parser("run", help="run a mission to its end and write the run directory")
     mission_arg(r)
-    r.add_argument("--seed", type=int, help="random seed (default: the mission's)")
-    r.add_argument("--initial-condition", type=int, metavar="K", help="index of the world's initial conditions")
-    r.add_argument("--targets", type=int, metavar="K", help="index of the world's target sets")
+    r.add_argument("--seed", type=INDEX, help="random seed (default: the mission's)")
+    r.add_argument("--initial-condition", type=INDEX, metavar="K", help="index of the world's initial conditions")
+    r.add_argument("--targets", type=INDEX, metavar="K", help="index of the world's target sets")
     r.add_argument("--out", metavar="DIR", help="run directory to write (default: runs/<mission>)")
-    r.add_argument("--time-limit", type=float, metavar="S", help="override the mission's time limit (s)")
+    r.add_argument("--time-limit", type=SECONDS, metavar="S", help="override the mission's time limit (s)")
     r.add_argument("--quiet", action="store_true", help="no status view, only the final summary")
 
     t = sub.add_parser("tree", help="print the mission's behavior tree and write a Graphviz dot file")
@@ -60,14 +66,20 @@ def cmd_run(args) -> int:
     from .executive.status_view import StatusView
     from .mission.loader import load_mission
 
-    mission = load_mission(args.mission, overrides=plugin_overrides(args.robot))
+    mission = load_mission(args.mission, overrides=plugin_overrides(args.robot), roots=tuple(args.allow_root))
     out = Path(args.out) if args.out else Path("runs") / mission.name
     view = None if args.quiet else StatusView(sys.stdout)
     print(f"live-bt: running mission '{mission.name}' ({mission.description or mission.path})", flush=True)
-    result = run_mission(mission, seed=args.seed, initial_condition=args.initial_condition, targets=args.targets,
-                         out_dir=out, progress=view.update if view else None, time_limit=args.time_limit)
-    if view:
-        view.close()
+    try:
+        result = run_mission(mission, seed=args.seed, initial_condition=args.initial_condition, targets=args.targets,
+                             out_dir=out, progress=view.update if view else None, time_limit=args.time_limit)
+    except KeyboardInterrupt:
+        print(f"INTERRUPTED: the record so far is in {out}/ (result.json with \"complete\": false, events.jsonl)",
+              file=sys.stderr)
+        raise
+    finally:
+        if view:
+            view.close()
     found = sum(1 for t in result["targets"] if t["found"])
     lengths = ", ".join(f"{n} {r['path_length']:.1f} m" for n, r in result["robots"].items())
     print(f"{'SUCCESS' if result['success'] else 'FAILURE'}: {found}/{len(result['targets'])} targets found "
@@ -75,8 +87,8 @@ def cmd_run(args) -> int:
           + ("" if result["success"] else f"; failure mode: {result['failure_mode']}"))
     print(f"path length: {lengths}; total {result['path_length_total']:.1f} m; "
           f"priority waypoints used: {result['priority_waypoints_used']}")
-    print(f"results written to {result['out_dir']}/ (result.json, trajectory.png, entropy.png, bag/)")
-    return 0
+    print(f"results written to {result['out_dir']}/ (result.json, events.jsonl, trajectory.png, entropy.png, bag/)")
+    return EXIT_OK if result["success"] else EXIT_FAILED
 
 
 def cmd_tree(args) -> int:
@@ -84,7 +96,8 @@ def cmd_tree(args) -> int:
     from .mission.loader import load_mission
     from .mission.render import dot_tree, unicode_tree
 
-    mission = load_mission(args.mission, overrides=plugin_overrides(args.robot), load_world=False)
+    mission = load_mission(args.mission, overrides=plugin_overrides(args.robot), load_world=False,
+                           roots=tuple(args.allow_root))
     print(f"{mission.name}: one copy per robot ({', '.join(r.name for r in mission.team)})")
     print(unicode_tree(mission.tree))
     dot = Path(args.dot) if args.dot else Path(f"{mission.name}_tree.dot")
@@ -98,7 +111,7 @@ def cmd_validate(args) -> int:
     from .executive.assembly import check_plugin_params
     from .mission.loader import load_mission
 
-    m = load_mission(args.mission, overrides=plugin_overrides(args.robot))
+    m = load_mission(args.mission, overrides=plugin_overrides(args.robot), roots=tuple(args.allow_root))
     check_plugin_params(m)
     team = ", ".join(f"{r.name} ({r.plugin})" for r in m.team)
     live = "on" if m.live["enabled"] else "off"
@@ -151,24 +164,35 @@ def _delegate(command: str, argv: list[str]) -> int:
     return int(ros_main(command, argv) or 0)
 
 
+def _terminated(signum, frame) -> None:
+    raise KeyboardInterrupt(f"signal {signum}")
+
+
 def main(argv: list[str] | None = None) -> int:
+    """``live-bt``; returns the exit status (see the module docstring). SIGTERM is handled as Ctrl-C."""
     argv = list(sys.argv[1:] if argv is None else argv)
-    if argv and argv[0] in ("bench", *ROS_COMMANDS):
-        try:
-            return _delegate(argv[0], argv[1:])
-        except LiveBtError as exc:
-            print(f"error: {exc}", file=sys.stderr)
-            return 2
-    args = _parser().parse_args(argv)
-    handlers = {"run": cmd_run, "tree": cmd_tree, "validate": cmd_validate, "schema": cmd_schema, "docs": cmd_docs}
+    in_main = threading.current_thread() is threading.main_thread()     # signals reach the main thread only
+    previous = signal.signal(signal.SIGTERM, _terminated) if in_main else None
     try:
+        if argv and argv[0] in ("bench", *ROS_COMMANDS):
+            return _delegate(argv[0], argv[1:])
+        args = _parser().parse_args(argv)
+        handlers = {"run": cmd_run, "tree": cmd_tree, "validate": cmd_validate, "schema": cmd_schema,
+                    "docs": cmd_docs}
         return handlers[args.command](args)
     except LiveBtError as exc:
         print(f"error: {exc}", file=sys.stderr)
-        return 2
+        return EXIT_INPUT
+    except (RecursionError, MemoryError) as exc:   # a bound that should have refused the input first
+        print(f"error: {' '.join(argv[:2])}: input too large or nested too deeply ({type(exc).__name__})",
+              file=sys.stderr)
+        return EXIT_INPUT
     except KeyboardInterrupt:
         print("interrupted", file=sys.stderr)
-        return 130
+        return EXIT_INTERRUPTED
+    finally:
+        if in_main:
+            signal.signal(signal.SIGTERM, previous)
 
 
 if __name__ == "__main__":

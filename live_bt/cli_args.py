@@ -1,10 +1,15 @@
-"""Command-line arguments shared by ``live-bt`` and its ROS 2 commands: the mission and ``--robot NAME=PLUGIN``."""
+"""Command-line arguments shared by ``live-bt`` and its ROS 2 commands: the mission, ``--robot NAME=PLUGIN``,
+``--allow-root DIR`` and checked numbers (finite, in range: a flag is input like any file)."""
 
 from __future__ import annotations
 
 import argparse
+import math
+from collections.abc import Callable
+from pathlib import Path
 
 from .errors import LiveBtError
+from .fields import MAX_TIME_LIMIT
 
 
 def add_mission_arg(parser: argparse.ArgumentParser) -> None:
@@ -26,3 +31,31 @@ def plugin_overrides(pairs: list[str] | None) -> dict[str, str]:
             raise LiveBtError(f"--robot {name}=... given twice")
         out[name] = plugin
     return out
+
+
+def add_roots_arg(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--allow-root", action="append", type=Path, metavar="DIR", default=[],
+                        help="a folder the mission may name files in besides its own folder tree and the "
+                             "installed missions (repeatable)")
+
+
+def number_in(low: float, high: float, integer: bool = False, low_open: bool = False) -> Callable[[str], float]:
+    """An argparse ``type``: a finite number (an integer when ``integer``) in [low, high] ((low, high] when
+    ``low_open``); anything else is a usage error (exit status 2) naming the value and the range."""
+    def parse(text: str) -> float:
+        try:
+            value = int(text) if integer else float(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"expected {'an integer' if integer else 'a number'}, got '{text}'") \
+                from None
+        below = value <= low if low_open else value < low
+        if not math.isfinite(value) or below or value > high:
+            bracket = "(" if low_open else "["
+            raise argparse.ArgumentTypeError(f"must be a finite number in {bracket}{low:g}, {high:g}], got '{text}'")
+        return value
+    parse.__name__ = "integer" if integer else "number"
+    return parse
+
+
+SECONDS = number_in(0.0, MAX_TIME_LIMIT, low_open=True)
+INDEX = number_in(0, 2**31 - 1, integer=True)
