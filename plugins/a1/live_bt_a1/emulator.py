@@ -65,6 +65,7 @@ class A1BaseEmulator:
         self._t: float | None = None
         self._last_cmd: float | None = None
         self._last_host_hb: float | None = None
+        self._host_counter = 0             # echoed in the base heartbeat: the host detects replays with it
         self._next = {"odom": -math.inf, "status": -math.inf, "heartbeat": -math.inf}
         self._seq = 0
         self._hb = 0
@@ -128,6 +129,7 @@ class A1BaseEmulator:
             name, v = decoded
             if name == "A1_HostHeartbeat":
                 self._last_host_hb = now
+                self._host_counter = int(v["counter"])
             elif name == "A1_VelocityCmd":
                 self.commands_received += 1
                 self._last_cmd = now
@@ -188,7 +190,8 @@ class A1BaseEmulator:
             out.append(self.codec.encode("A1_Status", {"mode": self.codec.mode_value(self.mode),
                                                        "faults": self.faults, "battery": c.battery}, clamp=True))
         if not self.silent_heartbeat and self._due("heartbeat", c.heartbeat_rate, now):
-            out.append(self.codec.encode("A1_BaseHeartbeat", {"counter": self._hb}, clamp=True))
+            out.append(self.codec.encode("A1_BaseHeartbeat", {"counter": self._hb, "echo": self._host_counter},
+                                         clamp=True))
             self._hb = (self._hb + 1) % 256
         for msg in out:
             try:

@@ -58,8 +58,8 @@ class A1Params:
     #                                       default: only on python-can's in-process 'virtual' interface
     carrot: dict[str, Any] = field(default_factory=dict)   # CarrotParams overrides (limits default to the model)
     stale_timeout: float = 0.25           # s: odometry older than this -> zero command (ceiling 1 s)
-    control_rate: float = 20.0            # Hz of the control loop on the mission clock
-    comms_lost_timeout: float = 2.0       # s of lost base link before the goal fails with comms_lost
+    control_rate: float = 20.0            # Hz of the control loop on the mission clock (5 to 100)
+    comms_lost_timeout: float = 2.0       # s of lost base link before the goal fails with comms_lost (ceiling 10 s)
     goal_timeout: float | None = None     # s per goal before it fails with timeout (None: no limit)
     plan_resolution: float = 0.1          # m per cell of the planning grid
     inflation: float | None = None        # m; default: the model's footprint radius
@@ -80,9 +80,12 @@ class A1Params:
         for key in ("can", "ros2", "carrot"):
             if not isinstance(getattr(self, key), dict):
                 raise ValueError(f"A1 '{key}' must be a mapping, got {getattr(self, key)!r}")
-        positive("params", "control_rate", self.control_rate)
+        positive("params", "control_rate", self.control_rate, CONTROL_RATE_CEILING)
+        if self.control_rate < CONTROL_RATE_FLOOR:
+            raise ValueError(f"A1 'params.control_rate' = {self.control_rate} is below {CONTROL_RATE_FLOOR} Hz: the "
+                             "base's watchdog would stop it between two commands; refusing it")
         positive("params", "stale_timeout", self.stale_timeout, STALE_TIMEOUT_CEILING)
-        positive("params", "comms_lost_timeout", self.comms_lost_timeout)
+        positive("params", "comms_lost_timeout", self.comms_lost_timeout, COMMS_LOST_TIMEOUT_CEILING)
         positive("params", "plan_resolution", self.plan_resolution)
         if self.goal_timeout is not None:
             positive("params", "goal_timeout", self.goal_timeout)
@@ -97,6 +100,8 @@ class A1Params:
 
 
 LIDAR_SOURCES = ("auto", "emulated", "none")
+CONTROL_RATE_FLOOR, CONTROL_RATE_CEILING = 5.0, 100.0   # Hz: above the base's watchdog rate, below CAN's capacity
+COMMS_LOST_TIMEOUT_CEILING = 10.0     # s: longer and a goal would drive on without a base for too long
 
 
 class A1Plugin(RobotPlugin):

@@ -327,6 +327,11 @@ def test_stop_and_estop_send_zero_at_once(rig):
     ({"adapter": "mavlink"}, "adapter"),
     ({"start": [0, "a"]}, "start"),
     ({"stale_timeout": 0}, "stale_timeout"),
+    ({"comms_lost_timeout": 1e6}, "comms_lost_timeout"),
+    ({"comms_lost_timeout": float("nan")}, "comms_lost_timeout"),
+    ({"control_rate": 1e6}, "control_rate"),
+    ({"control_rate": 1.0}, "control_rate"),
+    ({"can": {"channel": "x", "heartbeat_timeout": 60.0}}, "heartbeat_timeout"),
 ])
 def test_bad_plugin_config_is_refused_naming_the_key(params, key):
     with pytest.raises((ValueError, ParameterError), match=key):
@@ -517,13 +522,92 @@ def test_a_frozen_heartbeat_counter_is_not_a_live_base(rig):
     r.run(2.0)
     r.emu.silent_heartbeat = True
     replay = can.Bus(interface="virtual", channel=r.channel)
-    frame = FrameCodec().encode("A1_BaseHeartbeat", {"counter": 42})
+    codec = FrameCodec()
     try:
-        for _ in range(100):   # the same heartbeat frame over and over, as a hung base loop might send
-            replay.send(frame)
+        for _ in range(100):   # the same heartbeat counter over and over, as a hung base loop might send
+            echo = (r.robot.adapter._hb_counter - 1) % 65536      # the host's latest: only the counter is frozen
+            replay.send(codec.encode("A1_BaseHeartbeat", {"counter": 42, "echo": echo}))
             r.run(0.01)
     finally:
         replay.shutdown()
     assert r.robot.last_command == (0.0, 0.0, 0.0)
     assert r.robot.counters()["stale_heartbeats"] >= 90
     assert h.status is NavStatus.RUNNING or h.reason is FailureReason.COMMS_LOST
+
+
+def test_replayed_base_heartbeats_do_not_keep_a_silent_base_alive(rig):
+    # record the base's heartbeats for a second, silence the base, then play the recording back in a loop:
+    # each frame's counter moves, but its echo names host heartbeats older than the link timeout
+    r = rig()
+    recorder = can.Bus(interface="virtual", channel=r.channel)
+    h = r.robot.navigate(Pose2D(8.0, 2.0, 0.0))
+    r.run(1.0)
+    codec, recorded = FrameCodec(), []
+    while (msg := recorder.recv(timeout=0.0)) is not None:
+        if (d := codec.decode(msg)) is not None and d[0] == "A1_BaseHeartbeat":
+            recorded.append(msg)
+    assert len(recorded) >= 15 and r.robot.last_command != (0.0, 0.0, 0.0)
+    r.emu.silent_heartbeat = True
+    r.run(1.0)                                      # the recording is now older than heartbeat_timeout (0.5 s)
+    try:
+        for i in range(200):
+            recorder.send(recorded[i % len(recorded)])
+            r.run(0.01)
+    finally:
+        recorder.shutdown()
+    assert r.robot.counters()["replayed_heartbeats"] >= 190
+    assert r.robot.last_command == (0.0, 0.0, 0.0)
+    assert h.status is NavStatus.FAILED and h.reason is FailureReason.COMMS_LOST
+
+
+FOREIGN_IDS = (0x555, 0x123, 0x7FF, 0x010)      # ids the base does not send (0x010: the host's own heartbeat)
+
+
+def test_a_flood_of_unknown_ids_does_not_starve_odometry():
+    # 5000 frames of foreign ids queued ahead of every odometry frame: five times the known-frame budget
+    ch = channel()
+    host = CanBaseAdapter(CanConfig(channel=ch))
+    base, flood = can.Bus(interface="virtual", channel=ch), can.Bus(interface="virtual", channel=ch)
+    codec = FrameCodec()
+    try:
+        for k in range(3):
+            for i in range(5000):
+                flood.send(can.Message(arbitration_id=FOREIGN_IDS[i % 4], data=b"\0" * 8, is_extended_id=False))
+            base.send(codec.encode("A1_OdomPose", {"x": 1.0 + k, "y": 2.0, "yaw": 0.0}))
+            host.poll(0.05 * (k + 1))
+            odom = host.odometry()
+            assert odom is not None and odom.x == pytest.approx(1.0 + k)
+            assert odom.stamp == pytest.approx(0.05 * (k + 1))
+        c = host.counters()
+        assert c["dropped_frames"] >= 15000 and c["rx_A1_OdomPose"] == 3 and c["overruns"] == 0
+    finally:
+        for bus in (base, flood):
+            bus.shutdown()
+        host.close()
+
+
+class _KernelFilteredBus(can.BusABC):
+    """A bus whose interface applies acceptance filters below python-can (as socketcan does in the kernel)."""
+
+    def __init__(self):
+        super().__init__(channel="k")
+        self.applied = None
+
+    def _apply_filters(self, filters):
+        self.applied = filters
+
+    def _recv_internal(self, timeout):
+        return None, True
+
+    def send(self, msg, timeout=None):
+        pass
+
+
+def test_the_base_ids_are_filtered_below_python_can_where_the_interface_can():
+    bus = _KernelFilteredBus()
+    host = CanBaseAdapter(CanConfig(channel="k"), bus=bus)
+    ids = {f["can_id"] for f in bus.applied}
+    assert host.filtered_below and ids == {0x011, 0x200, 0x201, 0x300}
+    virtual = CanBaseAdapter(CanConfig(channel=channel()))
+    assert not virtual.filtered_below        # software filters would end a zero-timeout drain early
+    virtual.close()
