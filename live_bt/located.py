@@ -145,7 +145,8 @@ def read_text(path: str | Path, display: str | None = None, limit: int = MAX_BYT
     except OSError as exc:
         raise InputError(f"cannot read {what}: {exc.strerror}", file) from None
     if len(raw) > limit:
-        raise InputError(f"{what} larger than {limit // 1_000_000} MB", file)
+        raise InputError(f"{what} larger than {limit // 1_000_000} MB (the limit is passed on this line)",
+                         SourceLocation(file.file, raw[:limit].count(b"\n") + 1))
     try:
         return raw.decode("utf-8")
     except UnicodeDecodeError as exc:
@@ -180,8 +181,8 @@ def parse_located(text: str, file: str) -> Any:
     (tags, duplicate or merge keys, alias cycles) raise ValidationFailed listing each; alias expansion past
     MAX_NODES raises InputError."""
     if len(text) > MAX_BYTES:
-        raise InputError(f"larger than {MAX_BYTES // 1_000_000} MB: not a mission, tree, world or map file",
-                         SourceLocation(file))
+        raise InputError(f"larger than {MAX_BYTES // 1_000_000} MB (the limit is passed on this line)",
+                         SourceLocation(file, text.count("\n", 0, MAX_BYTES) + 1))
     try:
         _check_depth(text, file)
         node = yaml.compose(text, Loader=yaml.SafeLoader)

@@ -2,33 +2,42 @@
 
 Each trial runs in its own directory ``trials/<setting>/ic<k>_ts<k>_s<seed>/``; a trial whose directory
 is marked complete (live_bt.results.atomic) is skipped, so an interrupted bench resumes where it
-stopped. The trial function is injectable: the default runs the executive's ``run_mission`` with only
-the setting's mission file (its world replaced by the bench's, if any), the seed, the initial condition
-and the target set.
+stopped. A bench holds ``bench.lock`` in its folder while it runs (its workers too, and they die with it), so
+a resume cannot race a live worker; temporary files an interrupted bench left are removed first. The trial
+function is injectable: the default runs the executive's ``run_mission`` with only the setting's mission file
+(its world replaced by the bench's, if any), the seed, the initial condition and the target set.
 """
 
 from __future__ import annotations
 
+import contextlib
 import csv
+import ctypes
+import fcntl
 import io
 import json
 import multiprocessing as mp
 import os
+import signal
 import sys
 import time
 import traceback
-from collections.abc import Callable, Iterable
+from collections.abc import Callable, Iterable, Iterator
 from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any
 
 from ..coverage.settings import SETTINGS as PLANNER_SETTINGS
+from ..errors import LiveBtError
 from ..executive.mission_run import run_mission
 from ..results.atomic import is_complete, mark_complete, write_json, write_text
+from ..results.run_dir import remove_stale_temps
 from .inputs import BenchInputs
 
 SETTINGS = (*PLANNER_SETTINGS, "live", "live_realloc")  # the paper's two baselines, LIVE, LIVE with reallocation
 RESULT_FILE = "result.json"
+LOCK_FILE = "bench.lock"
+PR_SET_PDEATHSIG = 1      # linux/prctl.h
 BASE_COLUMNS = ["setting", "initial_condition", "target_set", "seed", "success", "failure_mode",
                 "path_length_total"]
 
@@ -99,6 +108,34 @@ def _work(args: tuple[TrialFn, Trial, str, BenchInputs]) -> tuple[Trial, dict | 
         return trial, None, err, time.perf_counter() - t0
 
 
+@contextlib.contextmanager
+def bench_lock(out: Path) -> Iterator[None]:
+    """Hold ``out/bench.lock`` (flock) for the bench's lifetime; forked workers share it, so it is free only when
+    the bench and every worker are gone. Another bench on the same folder is refused with a LiveBtError."""
+    path = out / LOCK_FILE
+    fd = os.open(path, os.O_RDWR | os.O_CREAT, 0o644)
+    try:
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            holder = os.pread(fd, 64, 0).decode(errors="replace").strip() or "?"
+            raise LiveBtError(f"{out}: another bench (pid {holder}) or its workers are still writing here; "
+                              "wait for it or stop it, then resume") from None
+        os.ftruncate(fd, 0)
+        os.pwrite(fd, f"{os.getpid()}\n".encode(), 0)
+        yield
+    finally:
+        os.close(fd)
+
+
+def _die_with_parent(parent: int) -> None:
+    """Pool worker initializer: the kernel kills this worker when the bench process dies (kill -9 included)."""
+    with contextlib.suppress(OSError, AttributeError):
+        ctypes.CDLL(None, use_errno=True).prctl(PR_SET_PDEATHSIG, signal.SIGKILL)
+    if os.getppid() != parent:            # the bench died before the line above
+        os._exit(1)
+
+
 class Progress:
     """A one-line progress bar on a TTY, short lines otherwise."""
 
@@ -147,6 +184,13 @@ def run_bench(out_dir: str | os.PathLike, trials: list[Trial], inputs: BenchInpu
     may add columns (e.g. the oracle length) before the CSV is written."""
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
+    with bench_lock(out):
+        remove_stale_temps(out)
+        return _run_locked(out, trials, inputs, trial_fn, jobs, progress, stream, run_missing, annotate)
+
+
+def _run_locked(out: Path, trials: list[Trial], inputs: BenchInputs, trial_fn: TrialFn, jobs: int, progress: bool,
+                stream, run_missing: bool, annotate: Callable[[list[dict]], Any] | None) -> dict:
     results: dict[str, dict] = {}
     todo: list[Trial] = []
     for tr in trials:
@@ -179,7 +223,8 @@ def run_bench(out_dir: str | os.PathLike, trials: list[Trial], inputs: BenchInpu
             consume(_work(a))
     else:
         ctx = mp.get_context("fork") if "fork" in mp.get_all_start_methods() else mp.get_context()
-        with ctx.Pool(processes=jobs, maxtasksperchild=None) as pool:
+        with ctx.Pool(processes=jobs, maxtasksperchild=None, initializer=_die_with_parent,
+                      initargs=(os.getpid(),)) as pool:
             for item in pool.imap_unordered(_work, args):
                 consume(item)
     if bar:

@@ -161,7 +161,7 @@ def clean_segments(segments: np.ndarray, min_length: float = MIN_LENGTH) -> np.n
 # ------------------------------------------------------------------------------------------------
 
 def _parse_txt(text: str, path: str) -> np.ndarray:
-    rows = []
+    rows, lines = [], []
     for i, line in enumerate(text.splitlines(), 1):
         body = line.split("#", 1)[0].strip()
         if not body:
@@ -178,17 +178,21 @@ def _parse_txt(text: str, path: str) -> np.ndarray:
         if max(abs(v) for v in vals) > MAX_COORDINATE:
             raise MapFormatError(f"a coordinate beyond {MAX_COORDINATE:g} m in {brief(body)}", SourceLocation(path, i))
         rows.append(vals)
-    return _bounded(np.array(rows, dtype=float).reshape(-1, 4), path)
+        lines.append(i)
+    return _bounded(np.array(rows, dtype=float).reshape(-1, 4), path, lines)
 
 
-def _bounded(segments: np.ndarray, path: str) -> np.ndarray:
-    """``segments`` when the map fits MAX_EXTENT on each axis (a grid over it can be allocated), else an error."""
+def _bounded(segments: np.ndarray, path: str, lines: list[int]) -> np.ndarray:
+    """``segments`` when the map fits MAX_EXTENT on each axis (a grid over it can be allocated), else an error at
+    the line (``lines[i]``: segment i's) of the segment farthest from the map's median."""
     if len(segments):
-        x, y = segments[:, [0, 2]], segments[:, [1, 3]]
-        for axis, v in (("x", x), ("y", y)):
-            if float(v.max() - v.min()) > MAX_EXTENT:
-                raise MapFormatError(f"the map spans {float(v.max() - v.min()):.3g} m in {axis}, more than "
-                                     f"{MAX_EXTENT:g} m", SourceLocation(path))
+        for axis, v in (("x", segments[:, [0, 2]]), ("y", segments[:, [1, 3]])):
+            span = float(v.max() - v.min())
+            if span > MAX_EXTENT:
+                far = int(np.abs(v - np.median(v)).max(axis=1).argmax())
+                line = lines[far] if far < len(lines) else 0
+                raise MapFormatError(f"the map spans {span:.3g} m in {axis}, more than {MAX_EXTENT:g} m (this "
+                                     "segment is the farthest out)", SourceLocation(path, line))
     return segments
 
 
@@ -247,7 +251,7 @@ def _parse_json(text: str, path: str) -> np.ndarray:
                                          key=f"{pkey}.{c}")
                 vals.append(float(v))
         rows.append(vals)
-    return _bounded(np.array(rows, dtype=float).reshape(-1, 4), path)
+    return _bounded(np.array(rows, dtype=float).reshape(-1, 4), path, where)
 
 
 def read_segments(path: str | Path) -> np.ndarray:
