@@ -66,9 +66,9 @@ class RunRecord:
     """The run's record on disk as it goes: every event appended to events.jsonl (flushed), and result.json
     rewritten every PARTIAL_PERIOD s of wall time with ``"complete": false``."""
 
-    def __init__(self, out_dir: Path, period: float = PARTIAL_PERIOD):
+    def __init__(self, out_dir: Path, period: float | None = None):
         self.out = Path(out_dir)
-        self.period = float(period)
+        self.period = PARTIAL_PERIOD if period is None else float(period)
         self._events: IO[str] | None = open(self.out / EVENTS_FILE, "w", encoding="utf-8")  # noqa: SIM115
         self._next = time.monotonic() + self.period
 
