@@ -12,6 +12,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable, Iterable, Mapping
 from dataclasses import MISSING, Field, fields
+from difflib import get_close_matches
 from typing import Any, TypeVar
 
 from .errors import InputError, ParameterError, SourceLocation, UnknownParameterError
@@ -43,7 +44,10 @@ def check_fields(cls: type, data: Mapping[str, Any], what: str, error: type[Exce
     if unknown and issubclass(error, ParameterError):
         raise UnknownParameterError(raw, names, what, where, prefix.rstrip(".") or None)
     if unknown:
-        raise _error(error, f"unknown {what} parameter(s) {unknown}; valid: {sorted(names)}", where, unknown[0])
+        close = {k: m[0] for k in raw if (m := get_close_matches(str(k), sorted(names), n=1))}
+        hint = " Did you mean " + ", ".join(f"'{k}' -> '{v}'" for k, v in close.items()) + "?" if close else ""
+        raise _error(error, f"unknown {what} parameter(s) {unknown}; valid: {sorted(names)}.{hint}", where,
+                     unknown[0])
 
 
 def dataclass_from_mapping(cls: type[T], data: Mapping[str, Any] | None, what: str, *,

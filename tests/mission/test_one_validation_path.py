@@ -1,0 +1,80 @@
+"""validate checks what run checks: one pass over the mission, its tree and its world, every problem at once,
+each at its file:line and key; files only from the mission's folders unless --allow-root says otherwise."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from live_bt.cli import main as cli_main
+from live_bt.errors import ValidationFailed
+from live_bt.executive.mission_run import prepare_run
+from live_bt.mission.loader import load_mission
+
+MISSIONS = Path(__file__).resolve().parents[2] / "missions"
+WORLD = (MISSIONS / "apartment" / "world.yaml").read_text().replace(
+    "map: apartment.vectormap.txt", f"map: {MISSIONS / 'apartment' / 'apartment.vectormap.txt'}")
+
+
+def _line(text: str, needle: str) -> int:
+    return next(i + 1 for i, t in enumerate(text.splitlines()) if needle in t)
+
+
+def test_every_problem_of_the_mission_and_its_world_in_one_pass(tmp_path):
+    mission = (f"name: m\ninclude: [{MISSIONS / 'live.yaml'}]\nworld: world.yaml\n"
+               "server:\n  viewpoint: {standof: 1.2}\n  search_map: {lidarr: {}}\n"
+               "run: {tick_rate: 1.0e+9, initial_condition: 99}\n"
+               "team:\n  - {name: a1, plugin: sim, model: {kind: a1, max_linear_speed: -0.5}}\n"
+               "  - {name: hsr, plugin: sim, params: {colour: red}}\n")
+    world = WORLD.replace("target_size: [0.55, 0.35]", "target_size: [0.55, nope]").replace(
+        "{name: moved chair, box: {x: 7.8,", "{name: moved chair, box: {x: .nan,")
+    (tmp_path / "m.yaml").write_text(mission)
+    (tmp_path / "world.yaml").write_text(world)
+    with pytest.raises(ValidationFailed) as e:
+        load_mission(tmp_path / "m.yaml")
+    got = {(Path(err.location.file).name, err.location.line, err.key) for err in e.value.errors}
+    assert got == {
+        ("m.yaml", _line(mission, "standof"), "server.viewpoint.standof"),
+        ("m.yaml", _line(mission, "lidarr"), "server.search_map.lidarr"),
+        ("m.yaml", _line(mission, "tick_rate"), "run.tick_rate"),
+        ("m.yaml", _line(mission, "max_linear_speed"), "team[0].model.max_linear_speed"),
+        ("m.yaml", _line(mission, "colour"), "params"),
+        ("world.yaml", _line(world, "target_size"), "target_size"),
+        ("world.yaml", _line(world, "moved chair"), "clutter[2].box.x"),
+    }, got
+    # run.initial_condition: 99 needs the world, whose problems came first; fixed, it is reported at its line
+    (tmp_path / "world.yaml").write_text(WORLD)
+    (tmp_path / "m.yaml").write_text(f"name: m\ninclude: [{MISSIONS / 'live.yaml'}]\nworld: world.yaml\n"
+                                     "run: {initial_condition: 99}\n")
+    with pytest.raises(ValidationFailed) as e:
+        load_mission(tmp_path / "m.yaml")
+    [err] = e.value.errors
+    assert (err.location.line, err.key) == (4, "run.initial_condition") and "the world has 3" in err.message
+
+
+def test_run_refuses_what_validate_refuses_with_the_same_message(tmp_path, capsys):
+    path = tmp_path / "m.yaml"
+    path.write_text(f"name: m\ninclude: [{MISSIONS / 'live.yaml'}]\nserver: {{viewpoint: {{standof: 1.2}}}}\n")
+    assert cli_main(["validate", str(path)]) == 2
+    validated = capsys.readouterr().err
+    assert cli_main(["run", str(path), "--quiet", "--out", str(tmp_path / "run")]) == 2
+    ran = capsys.readouterr()
+    assert validated == ran.err and "m.yaml:3" in ran.err and "Did you mean 'standof' -> 'standoff'?" in ran.err
+    with pytest.raises(ValidationFailed):
+        prepare_run(path)
+    assert not (tmp_path / "run").exists(), "nothing was started"
+
+
+def test_a_world_outside_the_mission_folders_needs_allow_root(tmp_path, capsys):
+    worlds, missions = tmp_path / "worlds", tmp_path / "missions"
+    worlds.mkdir()
+    missions.mkdir()
+    (worlds / "w.yaml").write_text(WORLD)
+    mission = missions / "m.yaml"
+    mission.write_text(f"name: m\ninclude: [{MISSIONS / 'live.yaml'}]\nworld: ../worlds/w.yaml\n")
+    assert cli_main(["validate", str(mission)]) == 2
+    err = capsys.readouterr().err
+    assert "m.yaml:3" in err and "outside the folders a mission may read" in err and "--allow-root" in err
+    assert cli_main(["validate", str(mission), "--allow-root", str(worlds)]) == 0
+    assert "OK" in capsys.readouterr().out
