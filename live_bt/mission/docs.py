@@ -38,10 +38,19 @@ def _type(p: Param) -> str:
     return {"str_list": "list of str", "any": "see below"}.get(p.type, p.type)
 
 
+def _range(p: Param) -> str:
+    """A number's accepted range, as the loader checks it ('' when unbounded or not a number)."""
+    if p.minimum is None and p.maximum is None:
+        return ""
+    low = "" if p.minimum is None else f"{'(' if p.positive else '['}{p.minimum:g}"
+    high = "" if p.maximum is None else f"{p.maximum:g}]"
+    return f"{low or '(-inf'}, {high or 'inf)'}"
+
+
 def _table(spec: dict[str, Param]) -> list[str]:
-    rows = ["| key | type | default | meaning |", "|---|---|---|---|"]
+    rows = ["| key | type | default | range | meaning |", "|---|---|---|---|---|"]
     for k, p in spec.items():
-        rows.append(f"| `{k}` | {_type(p)} | {_default(p)} | {p.doc} |")
+        rows.append(f"| `{k}` | {_type(p)} | {_default(p)} | {_range(p)} | {p.doc} |")
     return rows
 
 
