@@ -70,8 +70,9 @@ class MapFormatError(InputError):
     """A map file that cannot be read (missing, truncated, non-numeric, wrong columns, bad image)."""
 
 
-class ParameterError(InputError):
-    """A robot plugin refused its ``params`` (a bad value or type); ``key`` names the section when known."""
+class ParameterError(InputError, ValueError):
+    """A robot plugin refused its ``params`` (a bad value or type); ``key`` names the section when known. Also a
+    ValueError: a plugin's own checks raise ValueError, so its callers catch both as one."""
 
 
 class UnknownParameterError(ParameterError):

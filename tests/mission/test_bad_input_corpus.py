@@ -138,7 +138,7 @@ CASES = [
         f"*{chr(97 + i)}, *{chr(97 + i)}, *{chr(97 + i)}, *{chr(97 + i)}, *{chr(97 + i)}, *{chr(97 + i)}]\n"
         for i in range(8))}, "aliases expanding"),
     Case("alias_cycle", {"m.yaml": "a: &a [*a]\n"}, "alias"),
-    Case("deep_flow", {"m.yaml": "name: x\nrun: " + "[" * 1000 + "]" * 1000 + "\n"}, "nested deeper", bomb=True),
+    Case("deep_flow", {"m.yaml": "name: x\nrun: " + "[" * 1000 + "]" * 1000 + "\n"}, "nested deeper"),
     Case("deep_block", {"m.yaml": "".join("  " * i + f"k{i}:\n" for i in range(400)) + "  " * 400 + "v\n"},
          "nested deeper"),
     Case("not_utf8", {"m.yaml": b"name: x\ndescription: \xff\xfe\n"}, "not a UTF-8"),
@@ -186,7 +186,7 @@ CASES = [
     with_world(LONG_TEXT, "expected a mapping", "world_long_text"),
     with_world("- one\n- two\n", "expected a mapping", "world_list"),
     # -- maps ----------------------------------------------------------------------------------------
-    with_map("m.vectormap.txt", "0, 0, 1, 0\n0, 0, 1.0e9, 0\n", "beyond", "map_coordinate_1e9", bomb=True),
+    with_map("m.vectormap.txt", "0, 0, 1, 0\n0, 0, 1.0e9, 0\n", "beyond", "map_coordinate_1e9"),
     with_map("m.vectormap.txt", "0, 0, 1, 0\n9000, 0, 9001, 0\n", "spans", "map_extent"),
     with_map("m.vectormap.txt", "0, 0, 1, zero\n", "non-numeric", "map_non_numeric"),
     with_map("m.vectormap.txt", "0, 0, 1, nan\n", "non-finite", "map_nan"),

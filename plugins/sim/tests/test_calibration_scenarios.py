@@ -25,7 +25,8 @@ def test_every_calibration_world_loads_and_none_is_a_bench_world():
 
 def test_calibration_missions_run_on_the_slot_world():
     for name in ("live_slots", "visual_slots"):
-        m = load_mission(ROOT / "benchmarks" / "calibration_missions" / f"{name}.yaml")
+        m = load_mission(ROOT / "benchmarks" / "calibration_missions" / f"{name}.yaml",   # the world is the sim's
+                         roots=(ROOT / "plugins" / "sim" / "live_bt_sim" / "calibration",))
         assert m.world.name == "calibration_slots"
 
 
