@@ -20,7 +20,6 @@ import argparse
 import signal
 import sys
 import time
-from pathlib import Path
 
 from ..cli_args import add_mission_arg, add_robot_arg, plugin_overrides
 from ..clock import SimClock, WallClock
@@ -38,16 +37,14 @@ from ..executive.assembly import (
     plugin_context,
     with_team,
 )
-from ..executive.mission_run import experiment_setting
 from ..mission.loader import RobotEntry
 from ..plugins import load_plugin
-from ..results.result_record import build_result
 from ..results.run_log import RunLog
-from ..results.writer import write_run
 from .remote_server import RemoteServer
 from .ros_clock import RosClock
 from .ros_node import RosNode, require_rclpy
 from .server_node import ServerNode
+from .server_record import ServerRecord
 from .sim_bridge import SimRosWorld
 
 
@@ -71,6 +68,8 @@ def _parser(cmd: str) -> argparse.ArgumentParser:
     _common(p)
     if cmd == "server":
         p.add_argument("--out", metavar="DIR", help="write the run directory (result.json, plots, bag) here")
+        p.add_argument("--record-period", type=float, default=5.0, metavar="S",
+                       help="rewrite DIR/result.json every S wall seconds while the mission runs (default 5)")
     elif cmd == "robot":
         p.add_argument("--name", required=True, help="which robot of the mission's team this process runs")
         add_robot_arg(p, "run robot NAME on another plugin")
@@ -81,18 +80,21 @@ def _parser(cmd: str) -> argparse.ArgumentParser:
 
 
 class _Stop:
-    """SIGINT / SIGTERM end the loop cleanly (the run is still summarized)."""
+    """SIGINT / SIGTERM end the loop cleanly (the run is still summarized); a second one also skips the linger."""
 
     def __init__(self):
-        self.flag = False
+        self.signals = 0
         for sig in (signal.SIGINT, signal.SIGTERM):
             signal.signal(sig, self._set)
 
     def _set(self, *_):
-        self.flag = True
+        self.signals += 1
 
     def __call__(self) -> bool:
-        return self.flag
+        return self.signals > 0
+
+    def again(self) -> bool:
+        return self.signals > 1
 
 
 _T0 = time.monotonic()
@@ -126,18 +128,27 @@ def _time_limit(args, choice: RunChoice, plans=None) -> float:
 def cmd_server(args, stop) -> int:
     choice = choose_run(args.mission, args.seed, args.initial_condition, args.targets)
     ros = RosNode("live_bt_search_server")
+    record: ServerRecord | None = None
+    server, clock, reason, end = None, None, "server_error", 0.0
     try:
         clock = _clock(args, choice, ros)
         server = build_server(choice, clock)
         server.initial_plans()
         log = RunLog(choice.world)
         node = ServerNode(server, ros, run_log=log)      # every entity exists before the node spins
+        if args.out:
+            record = ServerRecord(args.out, choice, server, log, lambda: node.gate.dropped,
+                                  period=args.record_period)
         ros.start()
         _wait_clock(args, clock)
+        with ros.lock:                  # the heartbeat timeout runs from the moment the server serves, not
+            for rec in server.robots.values():          # from before planning (on wall time that takes seconds)
+                rec.last_heard = max(rec.last_heard, clock.now())
         limit = _time_limit(args, choice, server.initial_plans())
         _say("server", f"mission '{choice.mission.name}': team {list(server.robots)}, targets {choice.targets}")
-        reason, announced = None, set()
-        while reason is None:
+        announced: set[str] = set()
+        ended = None
+        while ended is None:
             with ros.lock:
                 node.periodic()
                 now = clock.now()
@@ -146,36 +157,30 @@ def cmd_server(args, stop) -> int:
                         announced.add(target)
                         _say("server", f"t = {now:.1f} s: {det.robot} found {target}")
                 # the server sees each robot's failure, not whether its tree is idle
-                reason = mission_end(now, limit, server.done(), [(r.failed, r.failed) for r in server.robots.values()])
-                if reason is None and stop():
-                    reason = "stopped"
+                ended = mission_end(now, limit, server.done(), [(r.failed, r.failed) for r in server.robots.values()])
+                if ended is None and stop():
+                    ended = "stopped"
+                if ended is None and record is not None:
+                    record.progress(now)
             time.sleep(0.05)
-        end = clock.now()
+        reason, end = ended, clock.now()
         linger = time.monotonic() + 2.0     # keep serving a moment so every process sees the final status
-        while time.monotonic() < linger:
+        while time.monotonic() < linger and not stop.again():
             with ros.lock:
                 node.periodic(heartbeats=False)
             time.sleep(0.05)
         found = len(server.found_targets())
         _say("server", f"{reason.replace('_', ' ')} at t = {end:.1f} s: {found}/{server.targets_total} targets "
                        f"found; dropped messages: {dict(node.gate.dropped) or 'none'}")
-        if args.out:
-            _write(args.out, choice, server, log, end, reason)
         return 0 if reason == "all_targets_found" else 1
     finally:
+        if record is not None:          # on every way out, an error included: the record of the mission so far
+            with ros.lock:
+                if reason == "server_error" and clock is not None:
+                    end = clock.now()
+                path = record.final(end, reason)
+            _say("server", f"results written to {path}/ (end: {reason})")
         ros.close()
-
-
-def _write(out: str, choice: RunChoice, server, log, end: float, reason: str) -> None:
-    kinds = {e.name: e.model.kind for e in choice.mission.team}
-    for name, rec in server.robots.items():      # the server knows each robot's end, not its tree states
-        log.robot_status(name, end, "failed" if rec.failed else "done", rec.reason if rec.failed else None)
-    result = build_result(setting=experiment_setting(choice.mission), seed=choice.seed, world=choice.world,
-                          initial_condition=choice.initial_condition, target_set=choice.target_set,
-                          targets=choice.targets, run_log=log, server=server, kinds=kinds, end_time=end,
-                          end_reason=reason, extra={"mission": choice.mission.name, "transport": "ros2"})
-    path = write_run(Path(out), log, result, world=choice.world)
-    _say("server", f"results written to {path}/")
 
 
 def _robot_plugin(entry: RobotEntry) -> tuple[str, dict | None]:

@@ -91,7 +91,23 @@ class RosNode:
                 self.node.get_logger().error(f"callback failed: {type(exc).__name__}: {exc}")
 
     def log(self, text: str, level: str = "info") -> None:
-        getattr(self.node.get_logger(), level)(text)
+        """Log ``text`` at ``level`` (debug, info, warn, error, fatal).
+
+        rclpy keys each logging call site to one severity and raises ValueError when one site logs at
+        two, so every level has its own call below."""
+        logger = self.node.get_logger()
+        if level == "debug":
+            logger.debug(text)
+        elif level == "info":
+            logger.info(text)
+        elif level in ("warn", "warning"):
+            logger.warning(text)
+        elif level == "error":
+            logger.error(text)
+        elif level == "fatal":
+            logger.fatal(text)
+        else:
+            raise ValueError(f"unknown log level {level!r} (debug, info, warn, error, fatal)")
 
     def close(self) -> None:
         self._stop.set()

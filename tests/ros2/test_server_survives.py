@@ -1,0 +1,96 @@
+"""`live-bt server` survives a silent robot after a dropped message, and keeps its record written as it goes.
+
+The server runs as its own process on wall time; this test plays both robots over real DDS. One bad
+message is dropped (a warning), then hsr goes silent: the server logs the comms loss (an error, from
+the same logging helper), marks hsr failed and keeps serving a1; result.json is there while the mission
+runs, and SIGTERM ends it with the whole run directory written.
+"""
+
+from __future__ import annotations
+
+import json
+import signal
+import subprocess
+import sys
+import time
+
+import pytest
+
+from live_bt.testing.ros_standins import need_private_dds, wait_for
+
+pytestmark = pytest.mark.ros
+
+
+def test_ros_node_logs_at_every_level_from_one_helper():
+    need_private_dds()
+    from live_bt.ros2.ros_node import RosNode
+
+    with RosNode("log_levels") as ros:
+        for level in ("info", "warn", "error", "warn", "debug", "fatal", "info"):
+            ros.log(f"a line at {level}", level)
+        with pytest.raises(ValueError, match="unknown log level"):
+            ros.log("x", "loud")
+
+
+def test_server_survives_a_silent_robot_after_a_dropped_message_and_writes_its_record(tmp_path):
+    need_private_dds()
+    from geometry_msgs.msg import PoseStamped
+    from std_msgs.msg import String
+
+    from live_bt.executive.assembly import choose_run, start_pose
+    from live_bt.ros2.convert import pose_stamped
+    from live_bt.ros2.ros_node import RosNode, reliable_latched
+
+    out = tmp_path / "run"
+    choice = choose_run("live_short", initial_condition=1, targets=0)
+    starts = {e.name: start_pose(choice, e) for e in choice.mission.team}
+    cmd = [sys.executable, "-m", "live_bt.cli", "server", "live_short", "--initial-condition", "1", "--targets", "0",
+           "--clock", "wall", "--time-limit", "120", "--record-period", "0.5", "--out", str(out)]
+    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    ros = RosNode("two_robots")
+    status: dict = {}
+
+    def on_status(msg):
+        status.clear()
+        status.update(json.loads(msg.data))
+    pubs = {n: ros.node.create_publisher(PoseStamped, f"/{n}/pose", 10) for n in starts}
+    ros.node.create_subscription(String, "/search_server/status", on_status, reliable_latched())
+    ros.start()
+    try:
+        def beat(names):
+            for n in names:
+                pubs[n].publish(pose_stamped(starts[n], 0.0))
+            return bool(status)
+        assert wait_for(lambda: beat(starts), 60, 0.2), "the server's status never came"
+        bad = pose_stamped(starts["hsr"], 0.0)
+        bad.pose.position.x = float("nan")
+        pubs["hsr"].publish(bad)                                   # dropped: one warning logged
+        assert wait_for(lambda: (beat(starts), status.get("dropped", {}).get("malformed", 0) >= 1)[1], 10, 0.2)
+        # hsr goes silent; a1 keeps beating: the server fails hsr (comms lost) and serves on
+        assert wait_for(lambda: (beat(["a1"]), "hsr" in status.get("failed", {}))[1], 20, 0.2), status
+        assert status["failed"] == {"hsr": "comms_lost"} and proc.poll() is None
+        accepted = status["accepted"]["pose"]
+        assert wait_for(lambda: (beat(["a1"]), status["accepted"]["pose"] > accepted + 5)[1], 10, 0.2)
+        running = json.loads((out / "result.json").read_text())  # written as it goes
+        assert running["end_reason"] == "running" and not (out / "COMPLETE").exists()
+        assert running["robot_failures"][0]["robot"] == "hsr" and running["refused"]["malformed"] >= 1
+        proc.send_signal(signal.SIGTERM)
+        t0 = time.monotonic()
+        while proc.poll() is None and time.monotonic() - t0 < 60:
+            beat(["a1"])
+            time.sleep(0.2)
+        log = proc.communicate(timeout=30)[0]
+    finally:
+        ros.close()
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait()
+    assert proc.returncode == 1, log        # not every target found
+    assert "ValueError" not in log and "Traceback" not in log, log
+    assert "no heartbeat" in log and "dropped a message" in log, log
+    result = json.loads((out / "result.json").read_text())
+    assert (out / "COMPLETE").exists() and (out / "bag").is_dir(), log
+    assert result["end_reason"] == "stopped" and not result["success"]
+    assert [(f["robot"], f["reason"]) for f in result["robot_failures"]] == [("hsr", "comms_lost")]
+    assert result["refused"]["malformed"] >= 1
+    assert result["robots"]["hsr"]["status"] == "failed" and result["robots"]["a1"]["status"] == "done"
