@@ -1,4 +1,4 @@
-"""``live-bt server MISSION``, ``live-bt robot MISSION --name NAME``, ``live-bt sim-ros MISSION``.
+"""``live-bt server MISSION``, ``live-bt robot MISSION --name NAME``, ``live-bt sim-ros MISSION``, ``live-bt keystore``.
 
 The three processes of the distributed setup, each loading the same mission (so they agree on the
 world, initial condition, target set and seed) and talking over ROS 2 (server_node.py, remote_server.py, sim_bridge.py):
@@ -17,6 +17,7 @@ Every process assembles its part through live_bt.executive.assembly. rclpy is im
 from __future__ import annotations
 
 import argparse
+import secrets
 import signal
 import sys
 import time
@@ -37,15 +38,17 @@ from ..executive.assembly import (
     plugin_context,
     with_team,
 )
-from ..mission.loader import RobotEntry
+from ..mission.loader import RobotEntry, load_mission
 from ..plugins import load_plugin
 from ..results.run_log import RunLog
+from .keystore import write_keystore
 from .remote_server import RemoteServer
 from .ros_clock import RosClock
 from .ros_node import RosNode, require_rclpy
 from .server_node import ServerNode
 from .server_record import ServerRecord
 from .sim_bridge import SimRosWorld
+from .team_auth import TOKEN_ENV, TOKEN_FILE_ENV, load_token
 
 
 def _common(p: argparse.ArgumentParser) -> None:
@@ -58,14 +61,26 @@ def _common(p: argparse.ArgumentParser) -> None:
                    help="mission time: /clock from sim-ros (ros), wall time, or auto (ros if run.clock is sim)")
     p.add_argument("--wait", type=float, default=120.0, metavar="S",
                    help="wall seconds to wait for the other processes at start (default 120)")
+    p.add_argument("--token-file", metavar="FILE",
+                   help=f"the team token robots sign their requests with (default: ${TOKEN_FILE_ENV}, else "
+                        f"${TOKEN_ENV}); the server and every robot process use the same one")
 
 
 def _parser(cmd: str) -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog=f"live-bt {cmd}", description={
         "server": "the search server of a mission over ROS 2",
         "robot": "one robot's executive over ROS 2 (its plugin + the networked server)",
-        "sim-ros": "the simulated world over ROS 2 topics and Nav2's navigation interface"}[cmd])
+        "sim-ros": "the simulated world over ROS 2 topics and Nav2's navigation interface",
+        "keystore": "write an SROS2 keystore for a mission: CA, one enclave per process, signed policies"}[cmd])
+    if cmd == "keystore":
+        p.add_argument("dir", metavar="DIR", help="the keystore directory to write (empty or new)")
+        add_mission_arg(p)
+        p.add_argument("--domain", type=int, default=0, help="the DDS domain id the policies allow (default 0)")
+        return p
     _common(p)
+    p.add_argument("--enclave", metavar="PATH",
+                   help="the SROS2 enclave of this process (with ROS_SECURITY_KEYSTORE / _ENABLE / _STRATEGY set; "
+                        "`live-bt keystore` writes /live_bt/server, /live_bt/sim_ros, /live_bt/robots/NAME)")
     if cmd == "server":
         p.add_argument("--out", metavar="DIR", help="write the run directory (result.json, plots, bag) here")
         p.add_argument("--record-period", type=float, default=5.0, metavar="S",
@@ -127,7 +142,8 @@ def _time_limit(args, choice: RunChoice, plans=None) -> float:
 
 def cmd_server(args, stop) -> int:
     choice = choose_run(args.mission, args.seed, args.initial_condition, args.targets)
-    ros = RosNode("live_bt_search_server")
+    token = load_token(args.token_file)
+    ros = RosNode("live_bt_search_server", enclave=args.enclave)
     record: ServerRecord | None = None
     server, clock, reason, end = None, None, "server_error", 0.0
     try:
@@ -135,7 +151,7 @@ def cmd_server(args, stop) -> int:
         server = build_server(choice, clock)
         server.initial_plans()
         log = RunLog(choice.world)
-        node = ServerNode(server, ros, run_log=log)      # every entity exists before the node spins
+        node = ServerNode(server, ros, token, run_log=log)      # every entity exists before the node spins
         if args.out:
             record = ServerRecord(args.out, choice, server, log, lambda: node.gate.dropped,
                                   period=args.record_period)
@@ -204,20 +220,25 @@ def cmd_robot(args, stop) -> int:
     plugin_name, params = _robot_plugin(entry)
     if params is not None:
         _say("robot", f"{name}: plugin '{entry.plugin}' runs in `live-bt sim-ros`; reaching it through '{plugin_name}'")
-    ros = RosNode(f"live_bt_robot_{name}")
+    token = load_token(args.token_file)
+    # its own publishers are found by node name: one name per process
+    ros = RosNode(f"live_bt_robot_{name}_{secrets.token_hex(4)}", enclave=args.enclave)
     plugin = None
     try:
         clock = _clock(args, choice, ros)
         plugin = build_robot(choice, entry, plugin_context(choice, clock), load_plugin(plugin_name), params)
         grid, sm = local_search_map(choice)
-        remote = RemoteServer(ros, name, [e.name for e in mission.team], grid, sm, clock, mission.setting)
+        remote = RemoteServer(ros, name, [e.name for e in mission.team], grid, sm, clock, mission.setting, token)
         ros.start()                                      # every entity exists before the node spins
         _wait_clock(args, clock)
         end = time.monotonic() + args.wait
-        while not (remote.has_plan() and plugin.pose() is not None):
+        while not (remote.registered() and remote.has_plan() and plugin.pose() is not None):
+            remote.register()
             if time.monotonic() > end or stop():
-                raise LiveBtError(f"{name}: no {'plan from the server' if not remote.has_plan() else 'pose'} "
-                                  f"within {args.wait:.0f} s (is `live-bt server` / the robot running?)")
+                missing = ("registration (same team token as the server?)" if not remote.registered() else
+                           "plan from the server" if not remote.has_plan() else "pose")
+                raise LiveBtError(f"{name}: no {missing} within {args.wait:.0f} s (is `live-bt server` / the "
+                                  "robot running?)")
             time.sleep(0.05)
         rt = build_runtime(choice, name, plugin, clock, remote, RunLog(choice.world))
         ctx = rt.ctx
@@ -258,7 +279,7 @@ def cmd_sim_ros(args, stop) -> int:
         raise LiveBtError(f"no robot of mission '{choice.mission.name}' has a simulated plugin: nothing to simulate "
                           "(use --robot NAME=PLUGIN with a simulator plugin)")
     choice = with_team(choice, simulated)          # a robot on real hardware is not simulated
-    ros = RosNode("live_bt_sim_ros")
+    ros = RosNode("live_bt_sim_ros", enclave=args.enclave)
     world = None
     try:
         clock = SimClock()
@@ -279,12 +300,23 @@ def cmd_sim_ros(args, stop) -> int:
         ros.close()
 
 
+def cmd_keystore(args) -> int:
+    mission = load_mission(args.mission, load_world=False)
+    enclaves = write_keystore(args.dir, [e.name for e in mission.team], args.domain)
+    _say("keystore", f"{args.dir}: CA and {len(enclaves)} enclaves ({', '.join(enclaves)}); run each process with "
+                     f"ROS_SECURITY_KEYSTORE={args.dir} ROS_SECURITY_ENABLE=true ROS_SECURITY_STRATEGY=Enforce "
+                     "and --enclave PATH")
+    return 0
+
+
 def main(cmd: str, argv: list[str]) -> int:
-    """Entry of ``live-bt server|robot|sim-ros`` (called by live_bt.cli)."""
+    """Entry of ``live-bt server|robot|sim-ros|keystore`` (called by live_bt.cli)."""
     handlers = {"server": cmd_server, "robot": cmd_robot, "sim-ros": cmd_sim_ros}
-    if cmd not in handlers:
-        raise LiveBtError(f"unknown ROS 2 command '{cmd}' (expected one of {sorted(handlers)})")
+    if cmd not in (*handlers, "keystore"):
+        raise LiveBtError(f"unknown ROS 2 command '{cmd}' (expected one of {sorted([*handlers, 'keystore'])})")
     args = _parser(cmd).parse_args(argv)
+    if cmd == "keystore":
+        return cmd_keystore(args)
     require_rclpy()
     try:
         return handlers[cmd](args, _Stop())

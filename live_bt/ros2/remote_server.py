@@ -1,10 +1,11 @@
 """The search server over ROS 2, robot side: ``RemoteServer`` is a robot process's ServerPort.
 
-It publishes the robot's localization steps and requests on the topics of server_topics.py and keeps
-what the server sends back (plan, status, team regions, replies to offers). The seen layers (for the
-robot's region tracker and the waypoint manager's skip of observed waypoints) come from a local search
-map fed with this robot's FoVs and its teammates' (``/<mate>/fov``); teammates' poses come from
-``/<mate>/pose``.
+It sends the robot's localization steps and requests to the server as requests signed with the team
+token (team_auth.py; the first one registers this process as the robot), publishes the same steps on
+the robot's display topics for teammates and viewers, and keeps what the server sends back (plan,
+status, team regions, replies to offers). The seen layers (for the robot's region tracker and the
+waypoint manager's skip of observed waypoints) come from a local search map fed with this robot's
+FoVs and its teammates' (``/<mate>/fov``); teammates' poses come from ``/<mate>/pose``.
 """
 
 from __future__ import annotations
@@ -41,15 +42,18 @@ from .convert import (
     regions_from_markers,
     time_from_msg,
 )
+from .observation_json import observation_fields
 from .ros_node import RosNode, reliable_latched
 from .server_topics import (
     DETECTIONS_TOPIC,
     REQUEST_TOPIC,
+    ROBOT_INPUT_LEAVES,
     SEARCH_MAP_TOPIC,
     STATUS_TOPIC,
     TEAM_REGIONS_TOPIC,
     robot_topic,
 )
+from .team_auth import RequestSigner
 
 
 class RemoteServer:
@@ -61,7 +65,7 @@ class RemoteServer:
     """
 
     def __init__(self, ros: RosNode, robot: str, team: list[str], grid: OccupancyGrid, search_map: SearchMap,
-                 clock: Clock, setting: str, offer_timeout: float = 2.0):
+                 clock: Clock, setting: str, token: bytes, offer_timeout: float = 2.0):
         # the message packages come with the optional ROS extra
         from geometry_msgs.msg import PoseStamped
         from nav_msgs.msg import OccupancyGrid as OccupancyGridMsg
@@ -81,7 +85,7 @@ class RemoteServer:
         self._fov_pub = node.create_publisher(MarkerArray, robot_topic(robot, "fov"), 10)
         self._regions_pub = node.create_publisher(MarkerArray, robot_topic(robot, "inspection_regions"), 10)
         self._det_pub = node.create_publisher(MarkerArray, DETECTIONS_TOPIC, 10)
-        self._req_pub = node.create_publisher(String, REQUEST_TOPIC, 50)
+        self._req_pub = node.create_publisher(String, REQUEST_TOPIC, 100)
         node.create_subscription(Path, robot_topic(robot, "global_plan"), self._on_plan, reliable_latched())
         node.create_subscription(Marker, robot_topic(robot, "priority_waypoint"), self._on_priority, 10)
         node.create_subscription(String, STATUS_TOPIC, self._on_status, reliable_latched())
@@ -103,6 +107,22 @@ class RemoteServer:
         self._last_regions: list[RegionSighting] | None = None
         self.map_data: np.ndarray | None = None
         self.bad_messages = 0
+        self.signer = RequestSigner(token, robot)
+        self._registered_at: float | None = None   # wall time of the last register request
+
+    # -- registration --------------------------------------------------------------------------------
+    def register(self) -> None:
+        """Register this process as the robot (again every 0.25 s until the server's status lists it)."""
+        now = time.monotonic()
+        if self.registered() or (self._registered_at is not None and now - self._registered_at < 0.25):
+            return
+        self._registered_at = now
+        topics = [robot_topic(self.name, leaf) for leaf in ROBOT_INPUT_LEAVES]
+        self._request("register", gids=self.ros.own_publisher_gids(topics))
+
+    def registered(self) -> bool:
+        """The server's status names this process's session as the robot."""
+        return self.status().get("registered", {}).get(self.name) == self.signer.session
 
     # -- incoming ------------------------------------------------------------------------------------
     def _on_plan(self, msg: Any) -> None:
@@ -190,9 +210,13 @@ class RemoteServer:
 
     def observe(self, robot: str, estimate: PoseEstimate | None, fovs: Sequence[FoV],
                 regions: Sequence[RegionSighting] = (), detections: Sequence[Detection] = ()) -> None:
-        """Publish one localization step; this robot's FoVs also go into the local search map."""
+        """Send one localization step (and show it on the display topics); this robot's FoVs also go into the
+        local search map."""
         self._check_robot(robot)
         now = self.clock.now()
+        send_regions = bool(regions) or bool(self._last_regions)   # an empty list after regions: all dropped
+        self._request("observe", t=now, **observation_fields(estimate.pose if estimate is not None else None, fovs,
+                                                              list(regions) if send_regions else None, detections))
         if estimate is not None:
             self._pose_pub.publish(pose_stamped(estimate.pose, now))
         if fovs:
@@ -200,7 +224,7 @@ class RemoteServer:
             with self.ros.lock:
                 for f in fovs:
                     self.search_map.update(f)
-        if regions or self._last_regions:       # an empty list after regions: the tracker dropped them all
+        if send_regions:
             self._regions_pub.publish(region_markers(list(regions), now))
             self._last_regions = list(regions)
         if detections:
@@ -295,7 +319,7 @@ class RemoteServer:
             return list(self._team_regions)
 
     def _request(self, op: str, **fields: Any) -> None:
-        self._req_pub.publish(self.String(data=json.dumps({"robot": self.name, "op": op, **fields})))
+        self._req_pub.publish(self.String(data=json.dumps(self.signer.sign({"op": op, **fields}))))
 
     def _check_robot(self, robot: str) -> None:
         if robot != self.name:

@@ -7,9 +7,11 @@ sim-ros bridge and the tests all build their nodes through ``RosNode``. Each nod
 
 from __future__ import annotations
 
+import os
 import threading
 from typing import Any
 
+from ..errors import LiveBtError
 from . import INSTALL_HINT, RosUnavailableError
 
 
@@ -41,6 +43,11 @@ def sensor_qos(depth: int = 5):
     return QoSProfile(depth=depth, history=HistoryPolicy.KEEP_LAST, reliability=ReliabilityPolicy.BEST_EFFORT)
 
 
+def gid_hex(gid) -> str:
+    """A DDS GID (the list of bytes rclpy's TopicEndpointInfo gives) as hex text."""
+    return bytes(gid).hex()
+
+
 class RosNode:
     """``node`` (rclpy Node) in a private context; ``start()`` spins it in a daemon thread, ``close()`` stops it.
 
@@ -48,21 +55,29 @@ class RosNode:
     """
 
     def __init__(self, name: str, namespace: str | None = None, domain_id: int | None = None,
-                 parameter_overrides: list | None = None):
+                 parameter_overrides: list | None = None, enclave: str | None = None):
         rclpy = require_rclpy()
         # rclpy: imported on use, so live_bt imports without ROS
         from rclpy.executors import SingleThreadedExecutor
 
         self.context = rclpy.Context()
         kwargs: dict[str, Any] = {} if domain_id is None else {"domain_id": int(domain_id)}
+        if enclave:      # SROS2: rcl finds the enclave's key, certificate and policies in ROS_SECURITY_KEYSTORE
+            if not os.environ.get("ROS_SECURITY_KEYSTORE"):
+                raise LiveBtError(f"--enclave {enclave}: set ROS_SECURITY_KEYSTORE to the keystore directory "
+                                  "(`live-bt keystore DIR MISSION` writes one)")
+            kwargs["args"] = ["--ros-args", "--enclave", enclave]
         rclpy.init(context=self.context, **kwargs)
         try:
             self.node = rclpy.create_node(name, namespace=namespace or None, context=self.context,
                                           parameter_overrides=parameter_overrides or [])
             self.executor = SingleThreadedExecutor(context=self.context)
             self.executor.add_node(self.node)
-        except Exception:
+        except Exception as exc:
             self.context.try_shutdown()
+            if enclave and "security" in str(exc).lower():
+                raise LiveBtError(f"--enclave {enclave}: this ROS 2 middleware cannot enforce SROS2 ({exc}); "
+                                  "see docs/ros2.md, threat model") from None
             raise
         self.lock = threading.RLock()
         self._stop = threading.Event()
@@ -108,6 +123,13 @@ class RosNode:
             logger.fatal(text)
         else:
             raise ValueError(f"unknown log level {level!r} (debug, info, warn, error, fatal)")
+
+    def own_publisher_gids(self, topics: list[str]) -> list[str]:
+        """The GIDs (hex) of this node's publishers on ``topics``, from the ROS graph."""
+        name, ns = self.node.get_name(), self.node.get_namespace()
+        return sorted(gid_hex(info.endpoint_gid) for topic in topics
+                      for info in self.node.get_publishers_info_by_topic(topic)
+                      if info.node_name == name and info.node_namespace == ns)
 
     def close(self) -> None:
         self._stop.set()

@@ -1,7 +1,10 @@
 """The search server over ROS 2, server side: ``ServerNode`` serves a SearchServer to the robot processes.
 
-The topics are listed in server_topics.py. Every message the server receives passes a MessageGate
-(validation.py) first: a bad or hostile one is dropped with a log line and counted, never applied.
+The topics are listed in server_topics.py. The server reads only signed requests (team_auth.py): a
+robot's observations come in its ``observe`` requests, not from its display topics. Every request
+passes the signature check and a MessageGate (validation.py) first: a bad, hostile or implausible one
+is dropped with a log line and counted, never applied. Publishers on a robot's topics other than the
+ones it registered are logged and counted as second claimants.
 Callbacks run in the node's spin thread under its lock; the owner calls ``periodic()`` under it too.
 """
 
@@ -10,37 +13,26 @@ from __future__ import annotations
 import json
 import math
 import time
-from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
-from ..detection import Detection
 from ..geometry import Pose2D
 from ..results.run_log import RunLog
 from ..robot import FailureReason, PoseEstimate
 from ..team.search_server import SearchServer
-from .convert import (
-    BadMessage,
-    check_frame,
-    detections_from_markers,
-    fovs_from_markers,
-    occupancy_grid_msg,
-    path_msg,
-    pose_from_msg,
-    priority_marker,
-    region_markers,
-    regions_from_markers,
-)
-from .ros_node import RosNode, reliable_latched
+from .convert import BadMessage, occupancy_grid_msg, path_msg, priority_marker, region_markers
+from .observation_json import detections_from_fields, fovs_from_fields, pose_from_fields, regions_from_fields
+from .ros_node import RosNode, gid_hex, reliable_latched
 from .server_topics import (
-    DETECTIONS_TOPIC,
     REQUEST_OPS,
     REQUEST_TOPIC,
+    ROBOT_INPUT_LEAVES,
     SEARCH_MAP_TOPIC,
     STATUS_TOPIC,
     TEAM_REGIONS_TOPIC,
     robot_topic,
 )
+from .team_auth import RequestVerifier
 from .validation import GateLimits, MessageGate, Rejected, fov_reach
 
 
@@ -55,12 +47,11 @@ class ServerTopicsConfig:
 
 
 class ServerNode:
-    """Serves ``server`` on ``ros``; see the module docstring."""
+    """Serves ``server`` on ``ros`` to the robot processes that sign with ``token``; see the module docstring."""
 
-    def __init__(self, server: SearchServer, ros: RosNode, limits: GateLimits | None = None,
+    def __init__(self, server: SearchServer, ros: RosNode, token: bytes, limits: GateLimits | None = None,
                  config: ServerTopicsConfig | None = None, run_log: RunLog | None = None):
         # the message packages come with the optional ROS extra
-        from geometry_msgs.msg import PoseStamped
         from nav_msgs.msg import OccupancyGrid, Path
         from std_msgs.msg import String
         from visualization_msgs.msg import Marker, MarkerArray
@@ -75,22 +66,18 @@ class ServerNode:
                   grid.origin.y + grid.height * grid.resolution)
         reach = {n: fov_reach(r.spec) for n, r in server.robots.items()}
         self.gate = MessageGate(team, bounds, reach, time.monotonic, lambda s: ros.log(s, "warn"), limits)
+        self.verifier = RequestVerifier(token, team)
         self._plan_pub: dict[str, Any] = {}  # robot -> its global_plan publisher
         self._pw_pub: dict[str, Any] = {}  # robot -> its priority_waypoint publisher
         self._versions: dict[str, int] = {}  # robot -> plan version last published
+        self._pose_at = dict.fromkeys(team, self._now())  # robot -> mission time of its last accepted pose
+        self._region_ids: dict[str, set[str]] = {n: set() for n in team}  # region ids each robot has reported
+        self.gids: dict[str, set[str]] = {}  # robot -> the publisher GIDs it registered for its topics
+        self.foreign: dict[str, set[str]] = {}  # robot -> GIDs of other publishers on its topics (refused)
         for name in team:
-            node.create_subscription(PoseStamped, robot_topic(name, "pose"),
-                                     lambda m, n=name: self._guard(n, "pose", self._on_pose, m), 10)
-            node.create_subscription(MarkerArray, robot_topic(name, "fov"),
-                                     lambda m, n=name: self._guard(n, "fov", self._on_fov, m), 10)
-            node.create_subscription(MarkerArray, robot_topic(name, "inspection_regions"),
-                                     lambda m, n=name: self._guard(n, "inspection_regions", self._on_regions, m), 10)
             self._plan_pub[name] = node.create_publisher(Path, robot_topic(name, "global_plan"), reliable_latched())
             self._pw_pub[name] = node.create_publisher(Marker, robot_topic(name, "priority_waypoint"), 10)
-        node.create_subscription(MarkerArray, DETECTIONS_TOPIC, lambda m: self._guard(None, "detections",
-                                                                                   self._on_detections, m), 10)
-        node.create_subscription(String, REQUEST_TOPIC, lambda m: self._guard(None, "request", self._on_request, m),
-                                 50)
+        node.create_subscription(String, REQUEST_TOPIC, self._on_request, 200)
         self._map_pub = node.create_publisher(OccupancyGrid, SEARCH_MAP_TOPIC, reliable_latched())
         self._regions_pub = node.create_publisher(MarkerArray, TEAM_REGIONS_TOPIC, reliable_latched())
         self._status_pub = node.create_publisher(String, STATUS_TOPIC, reliable_latched())
@@ -99,82 +86,95 @@ class ServerNode:
         self.status_dirty = True
 
     # -- receiving ---------------------------------------------------------------------------------
-    def _guard(self, robot: str | None, topic: str, fn: Callable[[Any, Any], None], msg: Any) -> None:
-        """Apply ``fn(robot, msg)`` if the message passes; otherwise drop and count it (never raise)."""
+    def _on_request(self, msg: Any) -> None:
+        """Apply one signed request if it passes every check; otherwise drop and count it (never raise)."""
         with self.ros.lock:
+            robot, op = "?", "request"      # op: what the drop is logged under
             try:
-                if robot is not None:
-                    self.gate.rate(robot, topic)
-                fn(robot, msg)
-                self.gate.accept(topic)
+                if len(msg.data) > self.gate.limits.max_request_bytes:
+                    raise Rejected("too_large", f"request of {len(msg.data)} bytes")
+                try:
+                    req = json.loads(msg.data)
+                except ValueError as exc:
+                    raise Rejected("malformed", f"request is not JSON ({exc})") from None
+                if not isinstance(req, dict):
+                    raise Rejected("malformed", "request is not a JSON object")
+                named = req.get("op")
+                if named not in REQUEST_OPS:
+                    raise Rejected("bad_request", f"unknown op {str(named)[:40]!r}; expected one of "
+                                                  f"{list(REQUEST_OPS)}")
+                op = str(named)
+                robot = self.verifier.verify(req)
+                lim = self.gate.limits
+                rate = {"request_replan": (lim.replan_rate, lim.replan_burst),
+                        "offer_region": (lim.offer_rate, lim.offer_burst)}.get(op, (None, None))
+                self.gate.rate(robot, op, *rate)
+                getattr(self, f"_op_{op}")(robot, req)
+                self.gate.accept(op)
+                if op != "observe":             # an observe marks the status itself when what it shows changed
+                    self.status_dirty = True
             except Rejected as rej:
-                self.gate.drop(rej, robot or "?", topic)
+                self.gate.drop(rej, robot, op)
             except BadMessage as exc:
-                self.gate.drop(Rejected("malformed", str(exc)), robot or "?", topic)
+                self.gate.drop(Rejected("malformed", str(exc)), robot, op)
             except Exception as exc:  # noqa: BLE001 - a message must never take the server down
-                self.gate.drop(Rejected("error", f"{type(exc).__name__}: {exc}"), robot or "?", topic)
+                self.gate.drop(Rejected("error", f"{type(exc).__name__}: {exc}"), robot, op)
 
     def _now(self) -> float:
         return self.server.clock.now()
 
-    def _on_pose(self, robot: str, msg) -> None:
-        check_frame(msg.header, "map")
-        pose = pose_from_msg(msg.pose)
-        self.gate.point(pose.x, pose.y, "pose")
-        now = self._now()
-        self.server.observe(robot, PoseEstimate(pose, now), [], [], [])
-        if self.run_log is not None:
-            self.run_log.pose(robot, now, pose, None)
+    def _op_register(self, robot: str, req: dict) -> None:
+        gids = req.get("gids")
+        if not (isinstance(gids, list) and len(gids) <= 32 and all(isinstance(g, str) and len(g) <= 64 for g in gids)):
+            raise Rejected("bad_request", "register needs 'gids': the publisher GIDs (hex) of the robot's topics")
+        if self.gids.get(robot) != set(gids):    # a robot repeats its register until the status lists it
+            self.gids[robot] = set(gids)
+            self.ros.log(f"{robot} registered (session {req['session']}, {len(gids)} publishers)", "info")
 
-    def _on_fov(self, robot: str, msg) -> None:
-        self.gate.count(len(msg.markers), 4, "FoVs")
-        fovs = fovs_from_markers(msg)
+    def _op_observe(self, robot: str, req: dict) -> None:
+        """One localization step (observation_json.py): pose, FoVs, regions, detections, each checked."""
+        limits, rec = self.gate.limits, self.server.robots[robot]
+        now = self._now()
+        pose = pose_from_fields(req)
+        if pose is not None:
+            self.gate.pose_step(pose, rec.pose, now - self._pose_at[robot], rec.spec.speed)
+        at = pose or rec.pose
+        fovs = fovs_from_fields(req, limits.max_fovs)
         for f in fovs:
-            self.gate.fov(robot, f)
-        self.server.observe(robot, None, fovs, [], [])
-
-    def _on_regions(self, robot: str, msg) -> None:
-        self.gate.count(len(msg.markers), self.gate.limits.max_regions, "regions")
-        regions = regions_from_markers(msg)
-        for r in regions:
-            self.gate.point(r.x, r.y, f"region {r.id}")
-        self.server.observe(robot, None, [], regions, [])
-        self.status_dirty = True
-
-    def _on_detections(self, _robot, msg) -> None:
-        self.gate.count(len(msg.markers), self.gate.limits.max_detections, "detections")
-        dets = detections_from_markers(msg)
+            self.gate.fov_at(robot, f, at)
+        regions = regions_from_fields(req, limits.max_regions)
+        dets = detections_from_fields(req, robot, now, limits.max_detections)
+        kept_regions = []
+        for r in regions or []:
+            try:
+                if r.id not in self._region_ids[robot]:
+                    self.gate.within(r.x, r.y, at, rec.spec.lidar.range_max, f"new region {r.id}")
+                kept_regions.append(r)
+            except Rejected as rej:
+                self.gate.drop(rej, robot, "observe")
+        kept_dets = []
         for d in dets:
-            self.gate.robot(d.robot)
-            self.gate.point(d.x, d.y, f"detection of {d.target}")
-        for robot in {d.robot for d in dets}:
-            self.gate.rate(robot, "detections")
+            try:
+                self.gate.in_view(d.x, d.y, at, rec.spec.camera, f"detection of {d.target}")
+                kept_dets.append(d)
+            except Rejected as rej:
+                self.gate.drop(rej, robot, "observe")
+        if regions is not None:
+            known = self._region_ids[robot]
+            known.update(r.id for r in kept_regions)
+            if len(known) > 4 * limits.max_regions:      # bounded: the ids of the latest report only
+                known.intersection_update(r.id for r in kept_regions)
         before = len(self.server.found_targets())
-        now = self._now()
-        for d in dets:
-            d = Detection(d.target, d.x, d.y, now, d.robot, d.confidence)
-            self.server.observe(d.robot, None, [], [], [d])
+        self.server.observe(robot, None if pose is None else PoseEstimate(pose, now), fovs, kept_regions, kept_dets)
+        if pose is not None:
+            self._pose_at[robot] = now
             if self.run_log is not None:
+                self.run_log.pose(robot, now, pose, None)
+        if self.run_log is not None:
+            for d in kept_dets:
                 self.run_log.detection(d)
-        if len(self.server.found_targets()) != before:
+        if len(self.server.found_targets()) != before or regions is not None:
             self.status_dirty = True
-
-    def _on_request(self, _robot, msg) -> None:
-        if len(msg.data) > self.gate.limits.max_request_bytes:
-            raise Rejected("too_large", f"request of {len(msg.data)} bytes")
-        try:
-            req = json.loads(msg.data)
-        except ValueError as exc:
-            raise Rejected("malformed", f"request is not JSON ({exc})") from None
-        if not isinstance(req, dict):
-            raise Rejected("malformed", "request is not a JSON object")
-        robot = self.gate.robot(req.get("robot"))
-        self.gate.rate(robot, "request")
-        op = req.get("op")
-        if op not in REQUEST_OPS:
-            raise Rejected("bad_request", f"unknown op {str(op)[:40]!r}; expected one of {list(REQUEST_OPS)}")
-        getattr(self, f"_op_{op}")(robot, req)
-        self.status_dirty = True
 
     def _op_offer_region(self, robot: str, req: dict) -> None:
         seq, pose = req.get("seq"), req.get("pose")
@@ -254,19 +254,37 @@ class ServerNode:
             self._check_unknown_publishers()
 
     def _check_unknown_publishers(self) -> None:
-        """A /<name>/pose topic of a robot that is not in the mission is logged and counted once per name."""
+        """Publishers on a robot's topics that are not the ones it registered (a second claimant), and
+        /<name>/pose topics of robots not in the mission, are logged and counted once per GID or name."""
         team = set(self.server.robots)
-        for topic, _types in self.ros.node.get_topic_names_and_types():
+        node = self.ros.node
+        for topic, _types in node.get_topic_names_and_types():
             parts = topic.strip("/").split("/")
-            if len(parts) == 2 and parts[1] in ("pose", "fov") and parts[0] not in team:
-                if parts[0] not in self.unknown_publishers and self.ros.node.count_publishers(topic) > 0:
-                    self.unknown_publishers.add(parts[0])
-                    self.gate.drop(Rejected("unknown_robot", f"'{parts[0]}' publishes {topic} but is not in the "
-                                                             "mission; ignored"), parts[0], topic)
+            if len(parts) != 2 or parts[1] not in ROBOT_INPUT_LEAVES:
+                continue
+            name = parts[0]
+            if name not in team:
+                if parts[1] in ("pose", "fov") and name not in self.unknown_publishers \
+                        and node.count_publishers(topic) > 0:
+                    self.unknown_publishers.add(name)
+                    self.gate.drop(Rejected("unknown_robot", f"'{name}' publishes {topic} but is not in the "
+                                                             "mission; ignored"), name, topic)
+                continue
+            if name not in self.gids:
+                continue                      # not registered yet: its own publishers are not known
+            for info in node.get_publishers_info_by_topic(topic):
+                gid = gid_hex(info.endpoint_gid)
+                if gid not in self.gids[name] and gid not in self.foreign.setdefault(name, set()):
+                    self.foreign[name].add(gid)
+                    self.gate.drop(Rejected("second_claimant", f"node '{info.node_namespace.rstrip('/')}/"
+                                                               f"{info.node_name}' publishes on {name}'s {topic} "
+                                                               "(not the publisher that registered as it); "
+                                                               "the server does not read it"), name, topic)
 
     def status(self) -> dict[str, Any]:
         s = self.server
-        return {"t": self._now(), "done": bool(s.done()), "total": s.targets_total,
+        return {"registered": dict(self.verifier.sessions), "t": self._now(), "done": bool(s.done()),
+                "total": s.targets_total,
                 "found": {t: {"robot": d.robot, "x": d.x, "y": d.y, "t": d.stamp} for t, d in
                           s.found_targets().items()},
                 "failed": {n: str(r.reason) for n, r in s.robots.items() if r.failed},

@@ -200,9 +200,10 @@ class SimRosWorld:
         self.clock_pub.publish(self.ClockMsg(clock=time_msg(self.clock.now())))
 
     def everyone_there(self) -> bool:
-        """The search server has published its status and every robot process listens to its pose topic."""
+        """The search server's status lists every robot process as registered, and each listens to its pose topic."""
         node = self.ros.node
-        return bool(self.server_status) and all(node.count_subscribers(f"/{n}/amcl_pose") > 0 for n in self.robots)
+        registered = self.server_status.get("registered", {}) or {}
+        return all(n in registered and node.count_subscribers(f"/{n}/amcl_pose") > 0 for n in self.robots)
 
     def wait_for_team(self, timeout: float) -> bool:
         end = time.monotonic() + timeout

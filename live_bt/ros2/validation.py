@@ -1,10 +1,13 @@
-"""Checks on what the networked search server receives: bad or hostile messages are dropped and counted.
+"""Checks on what the networked search server receives: bad, hostile or implausible input is dropped and counted.
 
 ``MessageGate`` holds the checks the server applies before anything reaches the SearchServer: the
 robot name must be in the mission, positions must be finite and inside the map (plus a margin), FoV
 polygons must not be larger than the robot's sensors allow, and each (robot, topic) stream is rate
-limited by a token bucket so a flood cannot starve the server. Every drop is counted by reason and
-logged (the first few of each kind, then every 100th), and the server keeps running.
+limited by a token bucket so a flood cannot starve the server. On top of the form, what a robot
+reports must be physically plausible for it: a pose no farther from its last one than its top speed
+allows, FoVs around its pose, detections inside its camera's view, new regions within its lidar's
+range. Every drop is counted by reason and logged (the first few of each kind, then every 100th),
+and the server keeps running.
 """
 
 from __future__ import annotations
@@ -38,7 +41,21 @@ class GateLimits:
     fov_slack: float = 1.5
     max_regions: int = 500
     max_detections: int = 100
-    max_request_bytes: int = 4096
+    max_fovs: int = 4
+    max_request_bytes: int = 65536
+    # plausibility: a pose moves at most speed_slack x top speed x dt + pose_margin (m) from the last one;
+    # a FoV's origin lies within fov_margin of the pose; a detection within the camera's range + view_margin
+    # and its half field of view + view_angle_margin (rad); a new region within the lidar's range + view_margin
+    speed_slack: float = 1.5
+    pose_margin: float = 1.0
+    fov_margin: float = 1.0
+    view_margin: float = 1.0
+    view_angle_margin: float = 0.35
+    # per-robot request rates (per second, and burst) for the ops that cost the server most
+    replan_rate: float = 0.2
+    replan_burst: float = 2.0
+    offer_rate: float = 25.0
+    offer_burst: float = 50.0
 
 
 class TokenBucket:
@@ -91,14 +108,16 @@ class MessageGate:
             raise Rejected("unknown_robot", f"'{str(name)[:40]}' is not in the mission (team: {sorted(self.team)})")
         return name
 
-    def rate(self, robot: str, topic: str) -> None:
+    def rate(self, robot: str, topic: str, rate: float | None = None, burst: float | None = None) -> None:
+        """At most ``rate`` messages per second (default limits.rate) with bursts of ``burst`` per (robot, topic)."""
         key = (robot, topic)
         bucket = self._buckets.get(key)
         now = self.now()
+        rate = self.limits.rate if rate is None else rate
         if bucket is None:
-            bucket = self._buckets[key] = TokenBucket(self.limits.rate, self.limits.burst, now)
+            bucket = self._buckets[key] = TokenBucket(rate, self.limits.burst if burst is None else burst, now)
         if not bucket.take(now):
-            raise Rejected("flood", f"more than {self.limits.rate:g} messages/s on {topic}")
+            raise Rejected("flood", f"more than {rate:g} messages/s on {topic} from '{robot}'")
 
     def point(self, x: float, y: float, what: str) -> None:
         if not (math.isfinite(x) and math.isfinite(y)):
@@ -120,6 +139,39 @@ class MessageGate:
         area = 0.5 * abs(float(np.dot(x, np.roll(y, -1)) - np.dot(y, np.roll(x, -1))))
         if area <= 1e-6:
             raise Rejected("absurd_fov", f"{fov.kind} FoV of zero area")
+
+    def pose_step(self, pose, last, dt: float, speed: float) -> None:
+        """``pose`` is reachable from ``last`` in ``dt`` s (mission time) at ``speed`` m/s (with the slack)."""
+        self.point(pose.x, pose.y, "pose")
+        allowed = self.limits.speed_slack * speed * max(dt, 0.0) + self.limits.pose_margin
+        jump = math.hypot(pose.x - last.x, pose.y - last.y)
+        if jump > allowed:
+            raise Rejected("implausible_pose", f"pose {jump:.2f} m from the last one after {dt:.2f} s "
+                                               f"(at most {allowed:.2f} m)")
+
+    def fov_at(self, robot: str, fov: FoV, pose) -> None:
+        """A FoV of the sizes the robot's sensors allow, its origin at the robot's pose."""
+        self.fov(robot, fov)
+        off = math.hypot(fov.origin[0] - pose.x, fov.origin[1] - pose.y)
+        if off > self.limits.fov_margin:
+            raise Rejected("implausible_fov", f"{fov.kind} FoV {off:.2f} m from the robot's pose")
+
+    def in_view(self, x: float, y: float, pose, camera, what: str) -> None:
+        """(x, y) inside the camera's view from ``pose`` (range + margin, half field of view + margin)."""
+        self.point(x, y, what)
+        dist = math.hypot(x - pose.x, y - pose.y)
+        bearing = abs(math.remainder(math.atan2(y - pose.y, x - pose.x) - pose.yaw, math.tau))
+        if dist > camera.max_range + self.limits.view_margin or (
+                dist > self.limits.view_margin and bearing > camera.hfov / 2 + self.limits.view_angle_margin):
+            raise Rejected("implausible_detection", f"{what} at {dist:.1f} m, {math.degrees(bearing):.0f} deg "
+                                                    "from the robot's camera axis: not in its view")
+
+    def within(self, x: float, y: float, pose, reach: float, what: str) -> None:
+        """(x, y) within ``reach`` + margin of ``pose`` (a new region must be in the lidar's range)."""
+        self.point(x, y, what)
+        dist = math.hypot(x - pose.x, y - pose.y)
+        if dist > reach + self.limits.view_margin:
+            raise Rejected("implausible_region", f"{what} {dist:.1f} m from the robot (its lidar reaches {reach:g} m)")
 
     def count(self, n: int, limit: int, what: str) -> None:
         if n > limit:

@@ -41,6 +41,9 @@ from .seen_area import area_seen, planned_layer
 from .viewpoints import ViewCache, priority_waypoint
 
 
+MAX_UNMATCHED = 1000   # detections that match no target kept for the record (a flood of them is only counted)
+
+
 @dataclass
 class ServerConfig:
     """What the server needs from the mission: planner setting, LIVE on/off, failure handling, map params.
@@ -129,6 +132,7 @@ class SearchServer:
         self._versions: dict[str, int] = dict.fromkeys(names, 0)
         self._found: dict[str, Detection] = {}
         self.unmatched: list[Detection] = []
+        self.unmatched_dropped = 0
         self.failures: list[tuple[str, FailureReason, float]] = []
         self.replans: list[tuple[float, list[str]]] = []
         self._dist_cache: dict[str, tuple[tuple[float, float], np.ndarray]] = {}
@@ -217,7 +221,10 @@ class SearchServer:
     def _record_detection(self, det: Detection) -> None:
         target = self.match_detection(det)
         if target is None:
-            self.unmatched.append(det)
+            if len(self.unmatched) < MAX_UNMATCHED:      # bounded: the first ones are kept, the rest counted
+                self.unmatched.append(det)
+            else:
+                self.unmatched_dropped += 1
             return
         if target not in self._found:
             self._found[target] = det if det.target == target else replace(det, target=target)

@@ -9,11 +9,13 @@ server plans and keeps the search map, each robot process runs its behavior tree
 from __future__ import annotations
 
 import json
+import os
 import subprocess
 import sys
 
 import pytest
 
+from live_bt.ros2.team_auth import TOKEN_FILE_ENV
 from live_bt.testing.ros_standins import need_private_dds
 
 # Four processes share two cores with the rest of the suite; a starved process can still miss the
@@ -31,8 +33,11 @@ def test_server_sim_ros_and_two_robot_processes_find_both_targets(tmp_path):
             "server": ["server", *RUN, "--out", str(out)],
             "a1": ["robot", *RUN, "--name", "a1"],
             "hsr": ["robot", *RUN, "--name", "hsr"]}
+    token = tmp_path / "team.token"
+    token.write_text("e2e-test-team-token-0123456789\n")
+    env = {**os.environ, TOKEN_FILE_ENV: str(token)}
     procs = {k: subprocess.Popen([sys.executable, "-m", "live_bt.cli", *c], stdout=subprocess.PIPE,
-                                 stderr=subprocess.STDOUT, text=True) for k, c in cmds.items()}
+                                 stderr=subprocess.STDOUT, text=True, env=env) for k, c in cmds.items()}
     logs = {}
     try:
         for k in ("server", "a1", "hsr", "sim-ros"):

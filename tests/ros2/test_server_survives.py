@@ -9,6 +9,7 @@ runs, and SIGTERM ends it with the whole run directory written.
 from __future__ import annotations
 
 import json
+import os
 import signal
 import subprocess
 import sys
@@ -19,6 +20,7 @@ import pytest
 from live_bt.testing.ros_standins import need_private_dds, wait_for
 
 pytestmark = pytest.mark.ros
+TOKEN = "server-survives-test-token"
 
 
 def test_ros_node_logs_at_every_level_from_one_helper():
@@ -34,43 +36,49 @@ def test_ros_node_logs_at_every_level_from_one_helper():
 
 def test_server_survives_a_silent_robot_after_a_dropped_message_and_writes_its_record(tmp_path):
     need_private_dds()
-    from geometry_msgs.msg import PoseStamped
     from std_msgs.msg import String
 
     from live_bt.executive.assembly import choose_run, start_pose
-    from live_bt.ros2.convert import pose_stamped
     from live_bt.ros2.ros_node import RosNode, reliable_latched
+    from live_bt.ros2.server_topics import REQUEST_TOPIC, STATUS_TOPIC
+    from live_bt.ros2.team_auth import TOKEN_ENV, RequestSigner
 
     out = tmp_path / "run"
     choice = choose_run("live_short", initial_condition=1, targets=0)
     starts = {e.name: start_pose(choice, e) for e in choice.mission.team}
     cmd = [sys.executable, "-m", "live_bt.cli", "server", "live_short", "--initial-condition", "1", "--targets", "0",
            "--clock", "wall", "--time-limit", "120", "--record-period", "0.5", "--out", str(out)]
-    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
+                            env={**os.environ, TOKEN_ENV: TOKEN})
     ros = RosNode("two_robots")
     status: dict = {}
+    signers = {n: RequestSigner(TOKEN.encode(), n) for n in starts}
 
     def on_status(msg):
         status.clear()
         status.update(json.loads(msg.data))
-    pubs = {n: ros.node.create_publisher(PoseStamped, f"/{n}/pose", 10) for n in starts}
-    ros.node.create_subscription(String, "/search_server/status", on_status, reliable_latched())
+    req = ros.node.create_publisher(String, REQUEST_TOPIC, 100)
+    ros.node.create_subscription(String, STATUS_TOPIC, on_status, reliable_latched())
     ros.start()
+
+    def send(robot, **fields):
+        req.publish(String(data=json.dumps(signers[robot].sign(fields))))
     try:
         def beat(names):
             for n in names:
-                pubs[n].publish(pose_stamped(starts[n], 0.0))
-            return bool(status)
-        assert wait_for(lambda: beat(starts), 60, 0.2), "the server's status never came"
-        bad = pose_stamped(starts["hsr"], 0.0)
-        bad.pose.position.x = float("nan")
-        pubs["hsr"].publish(bad)                                   # dropped: one warning logged
+                if status.get("registered", {}).get(n) != signers[n].session:
+                    send(n, op="register", gids=[])
+                p = starts[n]
+                send(n, op="observe", pose=[p.x, p.y, p.yaw], fovs=[], detections=[])
+            return all(status.get("registered", {}).get(n) == signers[n].session for n in names)
+        assert wait_for(lambda: beat(starts), 60, 0.2), f"no registration: {status}"
+        send("hsr", op="observe", pose=["nan", 0.0, 0.0], fovs=[], detections=[])   # dropped: one warning logged
         assert wait_for(lambda: (beat(starts), status.get("dropped", {}).get("malformed", 0) >= 1)[1], 10, 0.2)
         # hsr goes silent; a1 keeps beating: the server fails hsr (comms lost) and serves on
         assert wait_for(lambda: (beat(["a1"]), "hsr" in status.get("failed", {}))[1], 20, 0.2), status
         assert status["failed"] == {"hsr": "comms_lost"} and proc.poll() is None
-        accepted = status["accepted"]["pose"]
-        assert wait_for(lambda: (beat(["a1"]), status["accepted"]["pose"] > accepted + 5)[1], 10, 0.2)
+        accepted = status["accepted"]["observe"]
+        assert wait_for(lambda: (beat(["a1"]), status["accepted"]["observe"] > accepted + 5)[1], 10, 0.2)
         running = json.loads((out / "result.json").read_text())  # written as it goes
         assert running["end_reason"] == "running" and not (out / "COMPLETE").exists()
         assert running["robot_failures"][0]["robot"] == "hsr" and running["refused"]["malformed"] >= 1

@@ -24,6 +24,8 @@ from live_bt.team.port import PriorityWaypoint, ServerPort
 from live_bt.team.search_server import SearchServer
 from live_bt.testing.ros_standins import need_private_dds, wait_for
 
+TOKEN = b"port-test-team-token"
+
 
 class InProcess:
     """Both robots call the SearchServer itself."""
@@ -51,19 +53,21 @@ class OverRos:
 
         self.srv = copy.deepcopy(template)
         self.sros = RosNode("port_server")
-        self.node = ServerNode(self.srv, self.sros)
+        self.node = ServerNode(self.srv, self.sros, TOKEN)
         self.sros.start()
         team = list(self.srv.robots)
         self.nodes, remotes = [], []
         for name in ("hsr", "a1"):
             ros = RosNode(f"port_{name}")
             grid, sm = local_search_map(choice)
-            remotes.append(RemoteServer(ros, name, team, grid, sm, self.srv.clock, choice.mission.setting))
+            remotes.append(RemoteServer(ros, name, team, grid, sm, self.srv.clock, choice.mission.setting, TOKEN))
             ros.start()
             self.nodes.append(ros)
         self.port, self.mate = remotes
-        pubs = [p for r in remotes for p in (r._pose_pub, r._fov_pub, r._regions_pub, r._det_pub, r._req_pub)]
+        pubs = [p for r in remotes for p in (r._pose_pub, r._fov_pub, r._req_pub)]
         assert wait_for(lambda: all(p.get_subscription_count() > 0 for p in pubs), 10.0), "discovery"
+        assert self.settle(lambda: [r.register() for r in remotes] and all(r.registered() for r in remotes)), \
+            "registration"
 
     def settle(self, cond: Callable[[], bool], timeout: float = 8.0) -> bool:
         def step() -> bool:
@@ -171,9 +175,14 @@ def test_region_offer_claim_and_release(rig):
 def test_detections_end_the_mission_and_failures_take_a_robot_out(rig):
     srv, port = rig.srv, rig.port
     assert not port.done()
-    for name in srv.targets:
+    srv.config.heartbeat_timeout = 1e6   # the clock jumps below; heartbeats are not what this test is about
+    for name in srv.targets:             # from a pose that views the target (the server checks it over ROS)
         loc = srv.world.targets[name]
-        port.observe("hsr", None, [], [], [Detection(name, loc.x, loc.y, 1.0, "hsr")])
+        srv.clock.advance(120.0)
+        view = Pose2D(loc.x - 1.0, loc.y, 0.0)
+        port.observe("hsr", PoseEstimate(view, srv.clock.now()), [], [],
+                     [Detection(name, loc.x, loc.y, srv.clock.now(), "hsr")])
+        assert rig.settle(lambda n=name: n in srv.found_targets())
     assert rig.settle(lambda: set(srv.found_targets()) == set(srv.targets) and port.done())
     assert port.report_failure("hsr", FailureReason.BUMPED) is None
     assert rig.settle(lambda: srv.robots["hsr"].failed and srv.robots["hsr"].reason == FailureReason.BUMPED)
