@@ -13,7 +13,7 @@ from pathlib import Path
 from .cli_args import add_mission_arg, add_robot_arg, plugin_overrides
 from .errors import LiveBtError
 
-ROS_COMMANDS = ("server", "robot", "sim-ros")
+ROS_COMMANDS = ("server", "robot", "sim-ros", "keystore")
 
 
 def _parser() -> argparse.ArgumentParser:
