@@ -6,7 +6,7 @@ STAMP := $(VENV)/.installed-$(shell cat pyproject.toml | cksum | cut -d' ' -f1)
 MISSION ?= live
 OUT ?= runs/latest
 
-.PHONY: run test venv bench clean
+.PHONY: run test venv nav2 bench clean
 
 $(STAMP): pyproject.toml
 	@$(PYTHON) -c 'import sys; assert sys.version_info >= (3, 11), "live_bt needs Python 3.11+"'
@@ -18,10 +18,14 @@ $(STAMP): pyproject.toml
 
 venv: $(STAMP)
 
-run: $(STAMP)
+# nav2_msgs (NavigateToPose) from the ros-jazzy wheels' rosidl generators; the script skips a done build
+nav2: $(STAMP)
+	$(PY) scripts/build_nav2_msgs.py
+
+run: $(STAMP) nav2
 	$(VENV)/bin/live-bt run $(MISSION) --out $(OUT)
 
-test: $(STAMP)
+test: $(STAMP) nav2
 	scripts/private_net.sh $(VENV)/bin/python -m pytest -q
 	$(VENV)/bin/mypy live_bt/robot.py live_bt/plugins.py live_bt/errors.py live_bt/team/ live_bt/ros2/server_node.py
 	$(VENV)/bin/ruff check .
