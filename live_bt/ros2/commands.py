@@ -21,6 +21,7 @@ import secrets
 import signal
 import sys
 import time
+from collections import Counter
 
 from ..cli_args import add_mission_arg, add_robot_arg, plugin_overrides
 from ..clock import SimClock, WallClock
@@ -285,7 +286,9 @@ def cmd_sim_ros(args, stop) -> int:
         clock = SimClock()
         world = SimRosWorld(ros, clock, build_robots(choice, plugin_context(choice, clock)), speed=args.speed)
         ros.start()
-        _say("sim-ros", f"serving {list(world.robots)} under /<robot>/...; waiting for the server and the robots")
+        nav = "the NavigateToPose action and goal_pose" if world.action else "Nav2's topic interface (no nav2_msgs)"
+        _say("sim-ros", f"serving {list(world.robots)} under /<robot>/... with {nav}; waiting for the server and "
+                        "the robots")
         if not world.wait_for_team(args.wait):
             raise LiveBtError(f"the search server and robot processes did not appear within {args.wait:.0f} s")
         limit = _time_limit(args, choice)
@@ -293,6 +296,10 @@ def cmd_sim_ros(args, stop) -> int:
         reason = world.run(limit, should_stop=stop)
         _say("sim-ros", f"{reason.replace('_', ' ')} at t = {world.clock.now():.1f} s (waited "
                         f"{world.waited:.1f} s wall for lagging robot processes)")
+        if world.action:
+            outcomes = Counter(o.split(":")[0] for s in world.servers if s.action for o in s.action.outcomes)
+            _say("sim-ros", "NavigateToPose goals: " + (", ".join(f"{n} {k}" for k, n in sorted(outcomes.items()))
+                                                        or "none"))
         return 0
     finally:
         if world is not None:

@@ -3,7 +3,8 @@
 For every simulated robot of the mission (built by live_bt.executive.assembly), under ``/<robot>``:
 localization on ``amcl_pose`` (PoseWithCovarianceStamped, the simulator's drifting estimate), the laser on
 ``scan``, detections on ``detected_objects`` (MarkerArray), ``bumper`` / ``fallen`` (std_msgs/Bool), and
-Nav2's topic interface (``goal_pose``, ``navigate_to_pose/_action/status``,
+Nav2's navigation: the NavigateToPose action with ``goal_pose`` feeding it (sim_nav_action.py) when
+nav2_msgs is built, else the topic interface alone (``goal_pose``, ``navigate_to_pose/_action/status``,
 ``navigate_to_pose/_action/cancel_goal``). Sim time is published on ``/clock`` at ``speed`` times real time;
 it is held at 0 until the search server and every robot process are there, so no one's heartbeat starts before
 the others. Sim time also waits for a robot process whose last ``/<robot>/pose`` lags more than ``max_lag`` s
@@ -32,6 +33,7 @@ from .convert import (
 )
 from .ros_node import reliable_latched, sensor_qos
 from .server_topics import STATUS_TOPIC
+from .sim_nav_action import NavigateToPoseServer, nav2_available
 
 ACCEPTED, EXECUTING, CANCELING, SUCCEEDED, CANCELED, ABORTED = 1, 2, 3, 4, 5, 6
 
@@ -46,7 +48,7 @@ class _Goal:
 class SimNavServer:
     """One simulated robot behind the topics of a Nav2 robot (see the module docstring)."""
 
-    def __init__(self, ros, name: str, robot):
+    def __init__(self, ros, name: str, robot, clock, action: bool = False):
         # ROS messages: imported on use, so live_bt imports without ROS
         from action_msgs.msg import GoalStatusArray
         from action_msgs.srv import CancelGoal
@@ -63,10 +65,13 @@ class SimNavServer:
         self.det_pub = n.create_publisher(MarkerArray, f"{ns}/detected_objects", 10)
         self.flag_pubs = {FailureReason.BUMPED: n.create_publisher(Bool, f"{ns}/bumper", reliable_latched()),
                           FailureReason.FELL: n.create_publisher(Bool, f"{ns}/fallen", reliable_latched())}
-        self.status_pub = n.create_publisher(GoalStatusArray, f"{ns}/navigate_to_pose/_action/status",
-                                             reliable_latched())
-        n.create_subscription(PoseStamped, f"{ns}/goal_pose", self._on_goal, 10)
-        n.create_service(CancelGoal, f"{ns}/navigate_to_pose/_action/cancel_goal", self._on_cancel)
+        # the action, as bt_navigator serves it, when nav2_msgs is built; else its topic interface alone
+        self.action = NavigateToPoseServer(ros, name, robot, clock) if action else None
+        if self.action is None:
+            self.status_pub = n.create_publisher(GoalStatusArray, f"{ns}/navigate_to_pose/_action/status",
+                                                 reliable_latched())
+            n.create_subscription(PoseStamped, f"{ns}/goal_pose", self._on_goal, 10)
+            n.create_service(CancelGoal, f"{ns}/navigate_to_pose/_action/cancel_goal", self._on_cancel)
         self.goals: list[_Goal] = []
         self._pose_stamp = self._scan_stamp = None
         self._flagged = False
@@ -99,6 +104,8 @@ class SimNavServer:
         return response
 
     def step(self, now: float) -> None:
+        if self.action is not None:
+            self.action.step(now)
         for g in self.goals:
             if g.status != EXECUTING:
                 continue
@@ -114,7 +121,7 @@ class SimNavServer:
         if failure in self.flag_pubs and not self._flagged:
             self._flagged = True
             self.flag_pubs[failure].publish(self.Bool(data=True))
-        if self.dirty:
+        if self.dirty and self.action is None:
             self.dirty = False
             self._publish_status()
         est = self.robot.pose()
@@ -157,7 +164,8 @@ class SimRosWorld:
         self.ros, self.speed, self.dt = ros, float(speed), float(dt)
         self.clock = clock
         self.robots = dict(robots)
-        self.servers = [SimNavServer(ros, name, robot) for name, robot in self.robots.items()]
+        self.action = nav2_available()
+        self.servers = [SimNavServer(ros, name, robot, clock, self.action) for name, robot in self.robots.items()]
         self.ClockMsg = ClockMsg
         self.clock_pub = ros.node.create_publisher(ClockMsg, "/clock", 10)
         self.server_status: dict = {}
