@@ -137,7 +137,12 @@ class ServerNode:
         now = self._now()
         pose = pose_from_fields(req)
         if pose is not None:
-            self.gate.pose_step(pose, rec.pose, now - self._pose_at[robot], rec.spec.speed)
+            try:
+                self.gate.pose_step(pose, rec.pose, now - self._pose_at[robot], rec.spec.speed)
+            except Rejected as rej:   # signed, so the robot is alive: a heartbeat, and nothing else of the step
+                self.gate.drop(rej, robot, "observe")
+                self.server.observe(robot, None, [], [], [])
+                return
         at = pose or rec.pose
         fovs = fovs_from_fields(req, limits.max_fovs)
         for f in fovs:

@@ -40,7 +40,6 @@ from .search_map import SearchMap, SearchMapParams
 from .seen_area import area_seen, planned_layer
 from .viewpoints import ViewCache, priority_waypoint
 
-
 MAX_UNMATCHED = 1000   # detections that match no target kept for the record (a flood of them is only counted)
 
 

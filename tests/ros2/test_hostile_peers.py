@@ -246,3 +246,18 @@ def test_malformed_requests_are_refused_by_reason(rig, peer):
     _unchanged(before, rig.snapshot())
     assert rig.pump(lambda: rig.remote.status().get("dropped", {}).get("too_large") == 1), \
         "the drop counters are in the server's status"
+
+
+def test_a_pose_the_robot_cannot_have_reached_is_refused_but_is_a_heartbeat(rig):
+    srv = rig.server
+    start = srv.robots["hsr"].spec.start
+    rig.clock.advance(2.0)
+    jump = Pose2D(start.x + 10.0, start.y, 0.0)       # 10 m in 2 s: more than 1.5 x top speed x dt + 1 m
+    before = rig.snapshot()
+    rig.remote.observe("hsr", PoseEstimate(jump, rig.clock.now()), [lidar_rectangle(jump, 4.0, 4.0)], [], [])
+    assert _refused(rig, "implausible_pose", 1)
+    _unchanged(before, rig.snapshot())
+    assert srv.robots["hsr"].last_heard == rig.clock.now(), "a signed step is still the robot's heartbeat"
+    near = Pose2D(start.x + 1.0, start.y, 0.0)
+    rig.remote.observe("hsr", PoseEstimate(near, rig.clock.now()), [], [], [])
+    assert rig.pump(lambda: srv.robots["hsr"].pose == near)
