@@ -22,7 +22,7 @@ pytestmark = pytest.mark.ros
 class TestHsrContract(RobotPluginContract):
     plugin = "hsr"
     model = RobotModel(kind="hsr")
-    params = {"comms_lost_timeout": 2.0}
+    params = {"comms_lost_timeout": 2.0, "nav": "topic"}    # the stand-in serves the topic interface
 
     def setup_method(self) -> None:
         need_private_dds()

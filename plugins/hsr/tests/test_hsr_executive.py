@@ -34,7 +34,8 @@ def _mission(tmp_path, names):
     path.write_text(text + "\n", encoding="utf-8")
     mission = load_mission(path, overrides=dict.fromkeys(names, "hsr"))
     for entry in mission.team:
-        entry.params = {"namespace": f"/{ns}_{entry.name}", "comms_lost_timeout": 5.0}
+        # the stand-ins serve bt_navigator's topic interface
+        entry.params = {"namespace": f"/{ns}_{entry.name}", "comms_lost_timeout": 5.0, "nav": "topic"}
     return mission, ns
 
 

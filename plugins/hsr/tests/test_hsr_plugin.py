@@ -27,7 +27,8 @@ def rig():
     name = f"hsr_{uuid.uuid4().hex[:6]}"
     nav = StandInNavigator(f"/{name}", start=Pose2D(1.0, 1.0, 0.0), speed=1.0)
     clock = SimClock()
-    robot = load_plugin("hsr").create(name, RobotModel(kind="hsr"), {"comms_lost_timeout": 2.0},
+    # the stand-in serves bt_navigator's topic interface (the action path: tests/ros2/test_ros_e2e.py)
+    robot = load_plugin("hsr").create(name, RobotModel(kind="hsr"), {"comms_lost_timeout": 2.0, "nav": "topic"},
                                PluginContext(clock=clock))
 
     def run(seconds: float, until=None, dt: float = 0.05):
