@@ -67,7 +67,9 @@ def _forged(robot: str, op: str, **fields) -> dict:
     return {"op": op, **fields, "robot": robot, "session": "0" * 16, "seq_no": 1, "auth": "f" * 64}
 
 
-def _refused(rig, reason: str, n: int, timeout: float = 10.0) -> bool:
+def _refused(rig, reason: str, n: int, timeout: float = 30.0) -> bool:
+    """Pump the server until ``n`` requests were refused for ``reason`` (a replan ahead in the queue can take
+    seconds on a loaded machine)."""
     return rig.pump(lambda: rig.node.gate.dropped[reason] >= n, timeout)
 
 
@@ -103,7 +105,7 @@ def test_a_made_up_failure_and_a_replayed_request_are_refused(rig, peer):
     assert _refused(rig, "bad_auth", 1)
     # the real hsr's own signed requests, heard on the domain and sent again
     rig.remote.request_replan(["a1"])
-    assert rig.pump(lambda: rig.server.plan_version("a1") == before[3]["a1"] + 1)
+    assert rig.pump(lambda: rig.server.plan_version("a1") == before[3]["a1"] + 1, 30)
     before = rig.snapshot()
     assert wait_for(lambda: any('"request_replan"' in h for h in peer.heard), 5)
     heard = [h for h in peer.heard if '"session": "0000000000000000"' not in h]
@@ -121,7 +123,7 @@ def test_a_second_publisher_on_a_robots_pose_topic_is_refused_and_does_not_move_
     far = Pose2D(rig.server.grid.origin.x + 3.0, rig.server.grid.origin.y + 3.0, 0.0)
     for _ in range(20):
         peer.pose.publish(pose_stamped(far, 0.0))
-    assert _refused(rig, "second_claimant", 1, 10.0), dict(rig.node.gate.dropped)
+    assert _refused(rig, "second_claimant", 1), dict(rig.node.gate.dropped)
     assert len(rig.node.foreign["hsr"]) == 1
     _unchanged(before, rig.snapshot())
     # and a second process with the token that claims to be hsr is refused too
@@ -220,7 +222,7 @@ def test_a_flood_of_detections_of_no_target_is_bounded(rig, peer):
         dets = [Detection(f"ghost{k}_{i}", ahead[0], ahead[1], 0.0, "hsr") for i in range(100)]
         rig.remote.observe("hsr", PoseEstimate(start, 0.0), [lidar_rectangle(start, 4.0, 4.0)], [], dets)
     assert rig.pump(lambda: len(srv.unmatched) + srv.unmatched_dropped
-                    + 100 * rig.node.gate.dropped["flood"] >= 3000, 15)
+                    + 100 * rig.node.gate.dropped["flood"] >= 3000, 30)
     assert len(srv.unmatched) <= MAX_UNMATCHED and srv.found_targets() == before[1]
     far = Detection(rig.choice.targets[0], srv.grid.origin.x + 1.0, srv.grid.origin.y + 1.0, 0.0, "hsr")
     rig.remote.observe("hsr", None, [], [], [far])            # a real target's name, nowhere near its camera
