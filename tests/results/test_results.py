@@ -197,7 +197,8 @@ def test_bag_read_back_with_an_independent_reader(tmp_path):
     out = write_run(tmp_path / "run", log, {"setting": "x"}, plots=False)
     topics = read_bag(out / "bag")
     assert set(topics) == {"/a1/pose", "/a1/scan", "/a1/global_plan", "/search_map", "/inspection_regions",
-                           "/detections"}
+                           "/detections", "/a1/priority_waypoint", "/map", "/entropy", "/tf", "/tf_static",
+                           "/clock"}   # the display topics: tests/ros2/test_bag_display.py
     schema, t_ns, raw = topics["/a1/pose"][10]
     assert schema == "geometry_msgs/msg/PoseStamped" and t_ns == 1_000_000_000
     c = Cdr(raw)
