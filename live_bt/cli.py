@@ -18,7 +18,7 @@ from .errors import LiveBtError
 
 EXIT_OK, EXIT_FAILED, EXIT_INPUT, EXIT_INTERRUPTED = 0, 1, 2, 130
 
-ROS_COMMANDS = ("server", "robot", "sim-ros")
+ROS_COMMANDS = ("server", "robot", "sim-ros", "keystore")
 
 
 def _parser() -> argparse.ArgumentParser:

@@ -9,11 +9,13 @@ server plans and keeps the search map, each robot process runs its behavior tree
 from __future__ import annotations
 
 import json
+import os
 import subprocess
 import sys
 
 import pytest
 
+from live_bt.ros2.team_auth import TOKEN_FILE_ENV
 from live_bt.testing.ros_standins import need_private_dds
 
 # Four processes share two cores with the rest of the suite; a starved process can still miss the
@@ -31,8 +33,11 @@ def test_server_sim_ros_and_two_robot_processes_find_both_targets(tmp_path):
             "server": ["server", *RUN, "--out", str(out)],
             "a1": ["robot", *RUN, "--name", "a1"],
             "hsr": ["robot", *RUN, "--name", "hsr"]}
+    token = tmp_path / "team.token"
+    token.write_text("e2e-test-team-token-0123456789\n")
+    env = {**os.environ, TOKEN_FILE_ENV: str(token)}
     procs = {k: subprocess.Popen([sys.executable, "-m", "live_bt.cli", *c], stdout=subprocess.PIPE,
-                                 stderr=subprocess.STDOUT, text=True) for k, c in cmds.items()}
+                                 stderr=subprocess.STDOUT, text=True, env=env) for k, c in cmds.items()}
     logs = {}
     try:
         for k in ("server", "a1", "hsr", "sim-ros"):
@@ -56,4 +61,12 @@ def test_server_sim_ros_and_two_robot_processes_find_both_targets(tmp_path):
     for robot in ("a1", "hsr"):
         assert f"{robot}: mission over: all targets found" in logs[robot], why
         assert "reaching it through 'hsr'" in logs[robot]
-    assert "all targets found" in lines["sim-ros"][-1], why
+    from live_bt.ros2.sim_nav_action import nav2_available
+
+    if nav2_available():            # the HSR plugin drives the simulated robots through the real action
+        assert "with the NavigateToPose action" in logs["sim-ros"], why
+        goals = next(ln for ln in lines["sim-ros"] if "NavigateToPose goals:" in ln)
+        assert " succeeded" in goals, goals
+        assert "all targets found" in lines["sim-ros"][-2], why
+    else:
+        assert "all targets found" in lines["sim-ros"][-1], why
