@@ -1,7 +1,7 @@
 """Global planning for the team: Lidar CPP, Heuristic Visual CPP, replanning, the oracle and a baseline.
 
 Entry points (the team is a list of ``RobotSpec``; each returns a ``TeamPlan`` of per-robot ``RobotPlan``s):
-- ``plan_coverage(grid, team, "lidar_cpp" | "visual_cpp", observed=None, seed=0, time_limit=None)``
+- ``plan_coverage(grid, team, "lidar_cpp" | "visual_cpp", observed=None, seed=0)``
 - ``replan_coverage(grid, team, {name: current pose}, setting, observed, seed)``: any subset of the team,
   from its current poses, over what is not yet observed (robot failure, server request)
 - ``oracle_plan(grid, team, targets, objective="total")``: shortest plan whose cameras view every target

@@ -28,7 +28,7 @@ EXACT_MAX_TARGETS = 4
 
 
 def oracle_plan(grid, team: list[RobotSpec], targets, seed: int = 0, *, objective: str = "total",
-                resolution: float | None = None, time_limit: float = 2.0) -> TeamPlan:
+                resolution: float | None = None) -> TeamPlan:
     """Shortest plan (``objective`` 'total' length, or 'makespan') whose cameras view every target.
 
     ``targets``: (x, y) pairs, objects with ``x`` and ``y`` (TargetLocation), or a dict of them.
@@ -47,7 +47,7 @@ def oracle_plan(grid, team: list[RobotSpec], targets, seed: int = 0, *, objectiv
     if len(todo) <= EXACT_MAX_TARGETS:
         plans = _exact(prob, views, todo, pts, objective)
     else:
-        plans = _grouped(prob, views, todo, pts, objective, seed, time_limit)
+        plans = _grouped(prob, views, todo, pts, objective, seed)
         notes.append(f"{len(todo)} targets: OR-Tools plan over sampled viewing cells (not a proven bound)")
     total = sum(p.length for p in plans.values())
     makespan = max((p.duration for p in plans.values()), default=0.0)
@@ -194,7 +194,7 @@ def _plan_from_nodes(prob, robot, layers, seq, pts) -> RobotPlan:
     return RobotPlan(waypoints, path, length, robot.speed)
 
 
-def _grouped(prob, views, todo, pts, objective, seed, time_limit) -> dict[str, RobotPlan]:
+def _grouped(prob, views, todo, pts, objective, seed) -> dict[str, RobotPlan]:
     """Many targets: OR-Tools over up to 12 sampled viewing cells per target, one visit per target."""
     rng = np.random.default_rng(seed)
     cells, group = [], []
@@ -211,7 +211,7 @@ def _grouped(prob, views, todo, pts, objective, seed, time_limit) -> dict[str, R
     start = np.stack([tables[n].start_costs for n in names])
     costs = np.stack([tables[n].costs for n in names])
     speeds = np.array([r.speed for r in prob.team])
-    routes = solve_with_groups(start, costs, speeds, np.array(group), RoutingOptions(time_limit), objective)
+    routes = solve_with_groups(start, costs, speeds, np.array(group), RoutingOptions(), objective)
     plans = {}
     for r, route in zip(prob.team, routes):
         heads = [math.atan2(pts[group[j]][1] - prob.pg.cell_to_world(*cells[j])[0, 1],

@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -51,13 +51,12 @@ class PlannerOptions:
 
 
 def plan_coverage(grid, team: list[RobotSpec], setting: str = "lidar_cpp", observed=None, seed: int = 0,
-                  *, time_limit: float | None = None, options: PlannerOptions | None = None,
+                  *, options: PlannerOptions | None = None,
                   snap_start: float = 0.0) -> TeamPlan:
     """Plan the team's coverage of ``grid`` (an OccupancyGrid) for ``setting`` 'lidar_cpp' or 'visual_cpp'.
 
     ``observed`` (H, W) bool on ``grid`` marks cells already seen (left out); ``seed`` seeds the candidate
-    lattice; ``time_limit`` (s) is the wall-clock budget of a guided routing search (default
-    ``options.routing.time_limit``; the default greedy searches end by solution count, see RoutingOptions).
+    lattice; the routing searches end by solution count, never by the wall clock (RoutingOptions).
     Raises InputError on an empty team, a zero speed, a start pose inside an obstacle (unless it is within
     ``snap_start`` metres of free space), an unknown setting.
     """
@@ -65,7 +64,7 @@ def plan_coverage(grid, team: list[RobotSpec], setting: str = "lidar_cpp", obser
     if setting not in SETTINGS:
         raise InputError(f"unknown coverage setting {setting!r}; valid: {list(SETTINGS)}", "setting")
     options = options or PlannerOptions()
-    routing = options.routing if time_limit is None else replace(options.routing, time_limit=time_limit)
+    routing = options.routing
     prob = build_problem(grid, team, observed, options.resolution, snap_start)
     rng = np.random.default_rng(seed)
     cells, headings, notes = _viewpoints(prob, setting, options, rng)

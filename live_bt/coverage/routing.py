@@ -26,24 +26,16 @@ SPAN_WEIGHT = 100    # makespan weight relative to the summed travel time
 
 @dataclass
 class RoutingOptions:
-    """``guided`` runs guided local search for ``time_limit`` seconds of wall clock (better plans, not
-    reproducible bit for bit). Without it each search stops at its first local optimum or after a number of
-    solutions (``solution_limit`` on the span model, ``tour_solution_limit`` for a tour), whichever comes
-    first: the same plan on any machine under any load. The wall clock then only caps a runaway search
-    (``SAFETY_TIME_LIMIT``); apartment tours reach their local optimum within 100 solutions (0.2 s)."""
+    """Every search ends by a count, never by the wall clock, so a plan is the same on any machine under any
+    load. Greedy descent (the default) stops at its first local optimum or after ``solution_limit`` improving
+    solutions on the span model (``tour_solution_limit`` for a tour); ``guided`` runs guided local search
+    (better plans, slower) until the same limits. Apartment tours reach their local optimum within 100
+    solutions (0.2 s)."""
 
-    time_limit: float = 2.0
     guided: bool = False
     method: str = "auto"       # "auto", "split" or "vrp"
-    solution_limit: int = 100  # vrp: stop after this many improving solutions (deterministic, unlike time)
+    solution_limit: int = 100  # vrp: stop after this many improving solutions
     tour_solution_limit: int = 1000  # split: likewise for each tour
-
-
-SAFETY_TIME_LIMIT = 600.0  # s of wall clock: only a search far beyond the solution limits' work meets it
-
-
-def _time_limit(options: RoutingOptions) -> float:
-    return options.time_limit if options.guided else max(options.time_limit, SAFETY_TIME_LIMIT)
 
 
 def solve_min_makespan(start_costs: np.ndarray, costs: np.ndarray, speeds: np.ndarray,
@@ -114,9 +106,7 @@ def _vrp_routes(start_costs, costs, speeds, options: RoutingOptions, objective: 
         params.local_search_metaheuristic = routing_enums_pb2.LocalSearchMetaheuristic.GUIDED_LOCAL_SEARCH
     else:
         params.local_search_metaheuristic = routing_enums_pb2.LocalSearchMetaheuristic.GREEDY_DESCENT
-    params.time_limit.FromMilliseconds(max(1, int(_time_limit(options) * 1000)))
-    if not options.guided:
-        params.solution_limit = max(1, int(options.solution_limit))
+    params.solution_limit = max(1, int(options.solution_limit))
     solution = routing.SolveWithParameters(params)
     if solution is None:
         raise RuntimeError("the routing solver found no solution")
@@ -138,9 +128,7 @@ def _params(options: RoutingOptions, strategy=None):
     params.first_solution_strategy = strategy or routing_enums_pb2.FirstSolutionStrategy.PATH_CHEAPEST_ARC
     meta = routing_enums_pb2.LocalSearchMetaheuristic
     params.local_search_metaheuristic = meta.GUIDED_LOCAL_SEARCH if options.guided else meta.GREEDY_DESCENT
-    params.time_limit.FromMilliseconds(max(1, int(_time_limit(options) * 1000)))
-    if not options.guided:
-        params.solution_limit = max(1, int(options.tour_solution_limit))
+    params.solution_limit = max(1, int(options.tour_solution_limit))
     return params
 
 

@@ -97,13 +97,13 @@ def test_faster_robot_gets_proportionally_more_work(method):
     p, d = _points(40, 1)
     s = np.linalg.norm(p - p[0], axis=1)  # both start at the same place
     speeds = np.array([0.3, 0.9])
-    routes = solve_min_makespan(np.stack([s, s]), np.stack([d, d]), speeds, RoutingOptions(1.0, method=method))
+    routes = solve_min_makespan(np.stack([s, s]), np.stack([d, d]), speeds, RoutingOptions(method=method))
     assert sorted(routes[0] + routes[1]) == list(range(40))
     lengths = [route_time(r, s, d, 1.0) for r in routes]
     assert lengths[1] > 1.8 * lengths[0]
     times = [route_time(r, s, d, v) for r, v in zip(routes, speeds)]
     # an even split is clearly worse: the fast robot would wait for the slow one
-    even = solve_min_makespan(np.stack([s, s]), np.stack([d, d]), np.array([1.0, 1.0]), RoutingOptions(1.0))
+    even = solve_min_makespan(np.stack([s, s]), np.stack([d, d]), np.array([1.0, 1.0]), RoutingOptions())
     even_span = max(route_time(r, s, d, v) for r, v in zip(even, speeds))
     assert max(times) < 0.85 * even_span
 
@@ -115,6 +115,6 @@ def test_routing_respects_what_each_robot_can_reach():
     s0[[3, 7]] = np.inf  # robot 0 cannot reach nodes 3 and 7
     for method in ("split", "vrp"):
         routes = solve_min_makespan(np.stack([s0, s]), np.stack([d, d]), np.array([1.0, 1.0]),
-                                    RoutingOptions(1.0, method=method))
+                                    RoutingOptions(method=method))
         assert 3 in routes[1] and 7 in routes[1]
         assert sorted(routes[0] + routes[1]) == list(range(12))
