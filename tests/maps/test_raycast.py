@@ -133,7 +133,7 @@ def test_empty_map_and_bad_input():
 
 @pytest.mark.parametrize("shuffle", [False, True])
 def test_cast_scans_match_brute_force(shuffle):
-    """Ascending beams take the batch kernel (directions turned by each yaw); shuffled ones go pose by pose."""
+    """cast_scans is one cast per pose at yaw + local angles, ascending or shuffled."""
     rng = np.random.default_rng(3)
     segs = rng.uniform(-5, 5, (40, 4))
     caster = RayCaster(segs)
@@ -147,6 +147,33 @@ def test_cast_scans_match_brute_force(shuffle):
         rr, ri = cast_rays_reference(segs, poses[p, 0], poses[p, 1], poses[p, 2] + local, 0.05, 8.0)
         np.testing.assert_allclose(R[p], rr, atol=1e-9)
         assert np.array_equal(I[p], ri)
+
+
+def test_the_spatial_index_finds_every_nearest_segment():
+    """A 30 m x 30 m room (long walls crossing many index cells), its west half cluttered by short segments,
+    each segment twice (an exact tie: the lower row wins); moving segments given per cast; poses in the
+    clutter, in the open half (beams reach far) and outside the indexed box: every range and index as the
+    brute-force reference gives them, bit for bit."""
+    rng = np.random.default_rng(11)
+    centre = rng.uniform(0.0, 1.0, (1496, 2)) * [15.0, 30.0]
+    half = rng.uniform(-0.5, 0.5, (1496, 2))
+    walls = np.array([[0, 0, 30, 0], [30, 0, 30, 30], [30, 30, 0, 30], [0, 30, 0, 0]], dtype=float)
+    segs = np.vstack([np.hstack([centre - half, centre + half]), walls] * 2)
+    extra = np.array([[10.0, 10.0, 10.5, 10.2], [20.0, 5.0, 20.0, 6.0]])
+    caster = RayCaster(segs)
+    assert caster._grid[3] * caster._grid[4] > 500
+    local = np.linspace(-3 * np.pi / 4, 3 * np.pi / 4, 541)
+    poses = np.column_stack([rng.uniform(-3.0, 33.0, (25, 2)), rng.uniform(-np.pi, np.pi, 25)])
+    poses[:3, :2] = [[10.2, 10.4], [19.5, 5.5], [-2.0, 15.0]]
+    for extra_rows in (None, extra):
+        R, I = caster.cast_scans(poses, local, 0.02, 12.0, extra=extra_rows)
+        every = segs if extra_rows is None else np.vstack([segs, extra_rows])
+        for (x, y, yaw), r_batch, i_batch in zip(poses, R, I):
+            r, i = caster.cast(x, y, yaw + local, 0.02, 12.0, extra=extra_rows)
+            rr, ri = cast_rays_reference(every, x, y, yaw + local, 0.02, 12.0)
+            assert np.array_equal(r, rr) and np.array_equal(i, ri)
+            assert np.array_equal(r_batch, rr) and np.array_equal(i_batch, ri)
+            assert (ri[ri >= 0] < 1500).all() or extra_rows is not None
 
 
 @pytest.mark.parametrize("name", ["AHG_Apartment", "GDC1"])
