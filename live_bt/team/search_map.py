@@ -125,7 +125,7 @@ class SearchMap:
         tol = (self.resolution * math.sqrt(0.5) if self.params.los_tolerance is None
                else float(self.params.los_tolerance))
         seen = self.lidar_seen if fov.kind == "lidar" else self.camera_seen
-        poly = np.ascontiguousarray(_ccw(np.asarray(fov.polygon, dtype=np.float64)))
+        poly = np.ascontiguousarray(np.asarray(fov.polygon, dtype=np.float64))
         n, dh = _fov_update(self.prob, self.static, seen, self._hit, r0, r1, c0, c1,
                             self.origin[0], self.origin[1], self.resolution, ox, oy, poly, vis, tol,
                             model.p_detect, model.p_false_alarm)
@@ -197,23 +197,12 @@ def _as_segments(segments: Any) -> np.ndarray:
     return segs
 
 
-def _ccw(poly: np.ndarray) -> np.ndarray:
-    x, y = poly[:, 0], poly[:, 1]
-    area = float(np.sum(x * np.roll(y, -1) - np.roll(x, -1) * y))
-    return poly if area >= 0 else poly[::-1].copy()
-
-
 def _visibility(segs: np.ndarray, ox: float, oy: float, xmin: float, ymin: float, xmax: float, ymax: float,
                 max_range: float) -> np.ndarray:
     """Nearest blocking distance per diamond-angle bin around (ox, oy), from segments meeting the box."""
     vis = np.full(_N_BINS, np.inf)
-    if len(segs) == 0:
-        return vis
-    sx0, sx1 = np.minimum(segs[:, 0], segs[:, 2]), np.maximum(segs[:, 0], segs[:, 2])
-    sy0, sy1 = np.minimum(segs[:, 1], segs[:, 3]), np.maximum(segs[:, 1], segs[:, 3])
-    near = (sx1 >= xmin) & (sx0 <= xmax) & (sy1 >= ymin) & (sy0 <= ymax)
-    if near.any():
-        _fill_visibility(np.ascontiguousarray(segs[near]), ox, oy, vis, _BIN_DIRS)
+    if len(segs):
+        _fill_visibility(segs, ox, oy, xmin, ymin, xmax, ymax, vis, _BIN_DIRS)
     return vis
 
 
@@ -239,10 +228,14 @@ def _diamond(dx: float, dy: float) -> float:
 
 
 @njit(cache=True)
-def _fill_visibility(segs, ox, oy, vis, dirs):
+def _fill_visibility(segs, ox, oy, xmin, ymin, xmax, ymax, vis, dirs):
+    """Nearest distance per bin to the segments whose bounding box meets the box (xmin, ymin, xmax, ymax)."""
     nb = vis.shape[0]
     scale = nb / 4.0
     for k in range(segs.shape[0]):
+        if (max(segs[k, 0], segs[k, 2]) < xmin or min(segs[k, 0], segs[k, 2]) > xmax
+                or max(segs[k, 1], segs[k, 3]) < ymin or min(segs[k, 1], segs[k, 3]) > ymax):
+            continue
         ax, ay = segs[k, 0] - ox, segs[k, 1] - oy
         bx, by = segs[k, 2] - ox, segs[k, 3] - oy
         ex, ey = bx - ax, by - ay
@@ -310,10 +303,17 @@ def _entropy_sum(prob):
 
 @njit(cache=True)
 def _fov_update(prob, static, seen, hit, r0, r1, c0, c1, gx, gy, res, ox, oy, poly, vis, tol, pd, pf):
-    """Bayes-update visible cells of the box; returns (cells seen, entropy change in nats)."""
+    """Bayes-update visible cells of the box inside the polygon ``poly`` (either orientation); returns
+    (cells seen, entropy change in nats)."""
     nb = vis.shape[0]
     scale = nb / 4.0
     nv = poly.shape[0]
+    area = 0.0
+    for i in range(nv):
+        j = (i + 1) % nv
+        area += poly[i, 0] * poly[j, 1] - poly[j, 0] * poly[i, 1]
+    if area < 0.0:
+        poly = poly[::-1].copy()  # counter-clockwise
     # edges as half-planes ea x + eb y + ec >= 0 (counter-clockwise polygon)
     ea, eb, ec = np.empty(nv), np.empty(nv), np.empty(nv)
     for i in range(nv):
