@@ -1,5 +1,6 @@
 """Executive overhead: YAML-built tree + runtime bookkeeping vs an equivalent hand-built py_trees tree,
-and the cost of one behavior-tree tick of the whole team during a real simulated mission.
+and the cost of one behavior-tree tick of the whole team during a real simulated mission, with the
+whole mission tick (perception, the trees and their navigate() calls, the simulator) as p50 and p99.
 
 Goals (issue 6): the executive adds <= 20% per tick over the hand-built tree; one full mission tick
 of the whole team (every robot's tree, status and plan bookkeeping) costs < 0.5 ms. Medians.
@@ -11,6 +12,7 @@ from __future__ import annotations
 import statistics
 import time
 
+import numpy as np
 import py_trees
 from py_trees.common import Status
 
@@ -134,29 +136,34 @@ def overhead() -> tuple[float, float, float]:
 
 
 def mission_team_tick(sim_seconds: float = 60.0) -> dict[str, float]:
-    """Median cost of one team tick (all trees), one localization step and one sim step in the `live` mission."""
+    """Median cost of one team tick (all trees), one localization step and one sim step in the `live` mission,
+    and p50 / p99 of a whole mission tick (localization when due, every tree with its navigate() calls, the
+    simulator step), in thread CPU time."""
     from live_bt.executive.mission_run import prepare_run
 
     run = prepare_run("live", time_limit=sim_seconds)
-    tree_t, loc_t, sim_t = [], [], []
+    tree_t, loc_t, sim_t, whole_t = [], [], [], []
     orig_advance = run.clock.advance
     while run.clock.now() < sim_seconds:
         now = run.clock.now()
+        start = time.thread_time()
         if now + 1e-9 >= run.next_perception:
             run.next_perception += run.perception_period
-            t0 = time.perf_counter()
+            t0 = time.thread_time()
             run._localization_step(now)
-            loc_t.append(time.perf_counter() - t0)
-        t0 = time.perf_counter()
+            loc_t.append(time.thread_time() - t0)
+        t0 = time.thread_time()
         for rt in run.runtimes:
             rt.tick(now)
-        tree_t.append(time.perf_counter() - t0)
-        t0 = time.perf_counter()
+        tree_t.append(time.thread_time() - t0)
+        t0 = time.thread_time()
         orig_advance(run.dt)
-        sim_t.append(time.perf_counter() - t0)
+        sim_t.append(time.thread_time() - t0)
+        whole_t.append(time.thread_time() - start)
     run.close()
     return {"team_tick": statistics.median(tree_t), "localization": statistics.median(loc_t),
-            "sim_step": statistics.median(sim_t), "robots": len(run.runtimes)}
+            "sim_step": statistics.median(sim_t), "robots": len(run.runtimes),
+            "tick_p50": float(np.percentile(whole_t, 50)), "tick_p99": float(np.percentile(whole_t, 99))}
 
 
 def main() -> None:
@@ -172,6 +179,8 @@ def main() -> None:
     print(f"  team tick (every robot's tree + bookkeeping): {m['team_tick'] * 1e3:.3f} ms (goal < 0.5 ms)")
     print(f"  localization step of the team (perception + server): {m['localization'] * 1e3:.3f} ms")
     print(f"  simulator step: {m['sim_step'] * 1e3:.3f} ms")
+    print(f"  whole mission tick (localization when due, trees, simulator): p50 {m['tick_p50'] * 1e3:.3f} ms, "
+          f"p99 {m['tick_p99'] * 1e3:.3f} ms")
     print(f"executive_overhead_pct: {ratio * 100:.1f} %")
     print(f"team_tick: {m['team_tick'] * 1e3:.3f} ms")
 
