@@ -31,6 +31,7 @@ from numba import njit
 _TWO_PI = 2.0 * math.pi
 _ANG_EPS = 1e-9  # widening of each segment's angular interval; the exact test decides
 _SECTOR = 16  # beams per sector of the occlusion bound
+_REFRESH = 1.25  # the bounds are recomputed when the rings have gone this factor farther
 
 
 def _as_segments(segments) -> np.ndarray:
@@ -130,7 +131,7 @@ def _test_range(j0, j1, k, ax, ay, ex, ey, dxs, dys, rmin, rmax, best_t, best_i)
                     best_i[j] = k
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _visible_range(j0, j1, near, smax, ss, k, ax, ay, ex, ey, dxs, dys, rmin, rmax, best_t, best_i):
     """Test sorted beams [j0, j1) unless the segment's nearest point (``near`` away) lies beyond every range
     those beams can still take (``smax``: per sector of ``ss`` beams, an upper bound of their best ranges)."""
@@ -145,7 +146,7 @@ def _visible_range(j0, j1, near, smax, ss, k, ax, ay, ex, ey, dxs, dys, rmin, rm
     _test_range(j0, j1, k, ax, ay, ex, ey, dxs, dys, rmin, rmax, best_t, best_i)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _cast_segment(seg, k, x, y, sa, dxs, dys, rmin, rmax, best_t, best_i, smax, ss):
     """Test segment ``k`` against the beams inside its angular interval seen from (x, y)."""
     n = sa.shape[0]
@@ -245,8 +246,13 @@ def _cast_dirs(seg, grid, cell_start, cell_items, x, y, sa, dxs, dys, order, rmi
         edge = min(fx - ci, ci + 1 - fx, fy - cj, cj + 1 - fy) * cs
         done = np.zeros(n_indexed, dtype=np.bool_)
         last = max(ci, nx - 1 - ci, cj, ny - 1 - cj)
+        reach, refresh = np.inf, 0.0
         for r in range(last + 1):
-            if r > 0 and edge + (r - 1) * cs > _sector_bounds(best_t, rmax, ss, smax) * (1.0 + 1e-12):
+            d = edge + (r - 1) * cs
+            if r > 0 and d >= refresh:  # the bounds only fall: refreshed at geometrically spaced distances
+                reach = _sector_bounds(best_t, rmax, ss, smax)
+                refresh = max(_REFRESH * d, d + cs)
+            if r > 0 and d > reach * (1.0 + 1e-12):
                 break
             for j in range(max(0, cj - r), min(ny, cj + r + 1)):
                 step = 1 if (r == 0 or j == cj - r or j == cj + r) else 2 * r
