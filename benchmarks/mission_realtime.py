@@ -8,7 +8,8 @@ time over the process CPU time of the whole run: set-up (world, grids, plans), t
 the results. The first run of the process also pays imports and numba cache loads; it is a warm-up and is
 repeated. ``worst 30 s`` is the factor of the slowest 30 s window of simulated time (a cliff shows there).
 Median over ``--repeats``; then the cProfile top five of one run per world (its slowest initial condition).
-Goal (issue 12): every LIVE mission on GDC1 and the depot >= 20x real time per core.
+Goal (issue 16): the live mission on the apartment >= 200x real time per core, every suite world and
+GDC1 and the depot >= 50x.
 Usage: python benchmarks/mission_realtime.py [--worlds apartment,gdc1,...] [--repeats 3] [--no-profile]
 """
 
