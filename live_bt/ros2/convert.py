@@ -356,3 +356,13 @@ def priority_marker(seq: int, region_id: str | None, pose: Pose2D | None, stamp:
     m.color.r, m.color.b = 1.0, 1.0
     m.text = str(region_id)
     return m
+
+
+def nav2_available() -> bool:
+    """Whether nav2_msgs (NavigateToPose) imports here."""
+    try:
+        # nav2_msgs: built into the venv by scripts/build_nav2_msgs.py, not a PyPI package
+        import nav2_msgs.action  # noqa: F401
+    except ImportError:
+        return False
+    return True

@@ -26,6 +26,7 @@ from ..robot import FailureReason, NavStatus, RobotPlugin
 from .convert import (
     detection_markers,
     laserscan_msg,
+    nav2_available,
     pose_from_msg,
     pose_with_covariance,
     time_from_msg,
@@ -33,7 +34,7 @@ from .convert import (
 )
 from .ros_node import reliable_latched, sensor_qos
 from .server_topics import STATUS_TOPIC
-from .sim_nav_action import NavigateToPoseServer, nav2_available
+from .sim_nav_action import NavigateToPoseServer
 
 ACCEPTED, EXECUTING, CANCELING, SUCCEEDED, CANCELED, ABORTED = 1, 2, 3, 4, 5, 6
 

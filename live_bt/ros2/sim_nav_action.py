@@ -25,16 +25,6 @@ ERROR_CODES = {FailureReason.UNREACHABLE: 208,     # ComputePathToPose NO_VALID_
                FailureReason.TIMEOUT: 107}         # FollowPath CONTROLLER_TIMED_OUT
 
 
-def nav2_available() -> bool:
-    """Whether nav2_msgs (NavigateToPose) imports here."""
-    try:
-        # nav2_msgs: built into the venv by scripts/build_nav2_msgs.py, not a PyPI package
-        import nav2_msgs.action  # noqa: F401
-    except ImportError:
-        return False
-    return True
-
-
 @dataclass
 class _Running:
     goal_handle: Any

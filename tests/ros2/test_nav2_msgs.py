@@ -33,7 +33,7 @@ JAZZY_HASHES = {
 
 
 def _need_nav2():
-    from live_bt.ros2.sim_nav_action import nav2_available
+    from live_bt.ros2.convert import nav2_available
 
     if not nav2_available():
         pytest.skip("nav2_msgs is not built in this environment: .venv/bin/python scripts/build_nav2_msgs.py "

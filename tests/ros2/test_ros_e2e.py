@@ -61,7 +61,7 @@ def test_server_sim_ros_and_two_robot_processes_find_both_targets(tmp_path):
     for robot in ("a1", "hsr"):
         assert f"{robot}: mission over: all targets found" in logs[robot], why
         assert "reaching it through 'hsr'" in logs[robot]
-    from live_bt.ros2.sim_nav_action import nav2_available
+    from live_bt.ros2.convert import nav2_available
 
     if nav2_available():            # the HSR plugin drives the simulated robots through the real action
         assert "with the NavigateToPose action" in logs["sim-ros"], why

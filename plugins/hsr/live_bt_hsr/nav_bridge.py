@@ -21,19 +21,11 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from live_bt.geometry import Pose2D
-from live_bt.ros2.convert import pose_stamped
+from live_bt.ros2.convert import nav2_available, pose_stamped
 
 # action_msgs/GoalStatus codes
 UNKNOWN, ACCEPTED, EXECUTING, CANCELING, SUCCEEDED, CANCELED, ABORTED = range(7)
 TERMINAL = (SUCCEEDED, CANCELED, ABORTED)
-
-
-def nav2_available() -> bool:
-    try:
-        import nav2_msgs.action  # noqa: F401
-    except ImportError:
-        return False
-    return True
 
 
 @dataclass
