@@ -129,7 +129,10 @@ def bench_lock(out: Path) -> Iterator[None]:
 
 
 def _die_with_parent(parent: int) -> None:
-    """Pool worker initializer: the kernel kills this worker when the bench process dies (kill -9 included)."""
+    """Pool worker initializer: the kernel kills this worker when the bench process dies (kill -9 included),
+    and the pool's SIGTERM at shutdown ends it at once (not as the CLI's interrupt, which raised inside the
+    task queue's lock and left the pool waiting for it forever)."""
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
     with contextlib.suppress(OSError, AttributeError):
         ctypes.CDLL(None, use_errno=True).prctl(PR_SET_PDEATHSIG, signal.SIGKILL)
     if os.getppid() != parent:            # the bench died before the line above

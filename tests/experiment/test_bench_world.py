@@ -14,6 +14,7 @@ from pathlib import Path
 import pytest
 import yaml
 
+from live_bt import cli as live_bt_cli
 from live_bt.experiment import cli, oracle
 from live_bt.experiment.inputs import RECORD
 from live_bt.mission.loader import load_mission
@@ -209,11 +210,13 @@ def test_unrecorded_trials_are_taken_as_the_shipped_world(tmp_path, capsys):
     assert run(["--quick", "--out", str(out)]) == 0 and (out / RECORD).is_file()
 
 
-def test_end_to_end_on_a_small_world(tmp_path):
-    """Real trials and the real oracle on the two-room world: every setting finds both targets, quickly."""
+def test_end_to_end_on_a_small_world(tmp_path, capfd):
+    """Real trials and the real oracle on the two-room world, through `live-bt bench` with two workers: every
+    setting finds both targets, quickly, and the pool's shutdown prints no worker traceback."""
     world = room_world(tmp_path / "room", target_sets=[["Left Corner", "Right Corner"]])
     out = tmp_path / "bench"
-    assert cli.main(["--world", str(world), "--out", str(out), "--jobs", "2", "--no-progress"]) == 0
+    assert live_bt_cli.main(["bench", "--world", str(world), "--out", str(out), "--jobs", "2", "--no-progress"]) == 0
+    assert "Traceback" not in capfd.readouterr().err
     res = results(out)
     assert len(res) == 4 and {r["world"] for r in res} == {"room"}
     assert all(r["initial_condition"] == 0 and r["target_set"] == 0 for r in res)
