@@ -2,9 +2,10 @@
 
 The nearest region is nearest by PATH on the navigation grid (geodesic distance field from the robot),
 not by a straight line through walls. Its priority waypoint is the centre of a collision-free cell of the
-inflated grid, ``clearance_margin`` clear of its inflation, between ``min_standoff`` and camera range from the region (every such cell: a region at the end
-of a narrow slot is seen only from the few cells in line with it), facing the region, reachable from the
-robot, and with an unobstructed line of sight to the region. The candidate
+inflated grid, ``clearance_margin`` clear of its inflation, between ``min_standoff`` and camera range from
+the region (every such cell: a region at the end of a narrow slot is seen only from the few cells in line
+with it), facing the region, reachable from the robot, and with an unobstructed line of sight to the
+region. The candidate
 preferred is the one nearest the robot by path plus a penalty for straying from the preferred standoff.
 A region with no such pose is marked ``no_viewpoint`` and is not offered.
 
