@@ -2,13 +2,16 @@
 
 from __future__ import annotations
 
+from dataclasses import dataclass, field
+
 import numpy as np
 from scipy import ndimage
 
+from ..errors import SourceLocation
 from ..geometry import densify as _densify
 from ..located import YMap
 from ..maps.convert import rasterize
-from .model import World, polygons_to_segments
+from .model import Person, World, polygons_to_segments
 from .reader import Reader
 
 # a start pose or a person's route closer than this to a map segment is "inside a wall"
@@ -17,51 +20,66 @@ MIN_POSE_CLEARANCE = 0.15
 _CHECK_RESOLUTION = 0.1
 
 
-def check_geometry(r: Reader, root: YMap, world: World) -> None:
-    """Poses not inside walls or furniture, targets clear of walls and clutter, routes not through walls."""
+@dataclass
+class Places:
+    """Where each item read from a world file is written, parallel to the World's targets and lists (an item
+    that could not be read is in none): what the geometry checks of a partly read world report at."""
+
+    target_names: list[str] = field(default_factory=list)       # every name written under ``targets``
+    targets: dict[str, SourceLocation] = field(default_factory=dict)
+    clutter: list[tuple[SourceLocation, str]] = field(default_factory=list)
+    initial_conditions: list[tuple[YMap, str]] = field(default_factory=list)
+    people: list[tuple[YMap, str]] = field(default_factory=list)
+
+
+def check_geometry(r: Reader, world: World, places: Places) -> None:
+    """Poses not inside walls or furniture, targets clear of walls and clutter, routes not through walls: every
+    problem recorded in ``r.errors``. Without a target size, target outlines are not checked."""
     seg = world.map.segments
     open_floor = open_floor_test(seg)
-    targets_raw = root["targets"]
-    for i, (name, t) in enumerate(world.targets.items()):
-        ln = targets_raw.loc_of(name) if isinstance(targets_raw, dict) else targets_raw.loc_of(i)
-        poly = world.target_polygon(name)
-        if _polygon_hits_segments(poly, seg) or not open_floor(np.array([[t.x, t.y]])):
-            raise r.err("target location overlaps a wall or lies inside mapped furniture", ln, f"targets.{name}")
-    for i, ob in enumerate(world.clutter):
-        for name in world.targets:
+    sized = world.target_size is not None
+    for name, t in world.targets.items():
+        if (sized and _polygon_hits_segments(world.target_polygon(name), seg)) \
+                or not open_floor(np.array([[t.x, t.y]])):
+            r.errors.append(r.err("target location overlaps a wall or lies inside mapped furniture",
+                                  places.targets[name], f"targets.{name}"))
+    for ob, (loc, key) in zip(world.clutter, places.clutter, strict=True):
+        for name in world.targets if sized else ():
             if _polygons_overlap(ob.polygon, world.target_polygon(name)):
-                raise r.err(f"clutter '{ob.name}' overlaps target location '{name}'",
-                            root["clutter"].loc_of(i), f"clutter[{i}]")
+                r.errors.append(r.err(f"clutter '{ob.name}' overlaps target location '{name}'", loc, key))
     # unmapped things a robot or a person must not stand in: clutter and every candidate target location
-    movables = world.obstacle_segments(list(world.targets))
+    movables = world.obstacle_segments(list(world.targets) if sized else [])
     obstacles = np.vstack([seg, movables])
-    ics = root.get("initial_conditions") or []
-    for i, ic in enumerate(world.initial_conditions):
+    for ic, (m, key) in zip(world.initial_conditions, places.initial_conditions, strict=True):
         for role, pose in ic.items():
             xy = np.array([[pose.x, pose.y]])
             if _clearance(xy, obstacles)[0] < MIN_POSE_CLEARANCE or not open_floor(xy):
-                raise r.err(f"start pose ({pose.x:g}, {pose.y:g}) is inside or against a wall, furniture, clutter "
-                            "or a target location",
-                            ics[i].loc_of(role), f"initial_conditions[{i}].{role}")
-    for i, person in enumerate(world.people):
-        pts = np.array(person.route)
-        route_loc = root["people"][i].loc_of("route")
-        key = f"people[{i}].route"
-        bad = np.flatnonzero((_clearance(pts, seg) < person.radius) | ~open_floor(pts))
-        if len(bad):
-            j = int(bad[0])
-            raise r.err(f"route point {pts[j].tolist()} is inside a wall or closer than the radius to one",
-                        root["people"][i]["route"].loc_of(j), key)
-        legs = np.hstack([pts[:-1], pts[1:]])
-        crossing = _segments_cross(legs, seg)
-        if crossing.any():
-            j = int(np.flatnonzero(crossing)[0])
-            raise r.err(f"route leg {j} -> {j + 1} crosses a wall", route_loc, key)
-        along = _densify(pts, 0.05)
-        near = _clearance(along, movables) < person.radius
-        if near.any():
-            xy = np.round(along[int(np.argmax(near))], 2).tolist()
-            raise r.err(f"the route passes through clutter or a target location near {xy}", route_loc, key)
+                r.errors.append(r.err(f"start pose ({pose.x:g}, {pose.y:g}) is inside or against a wall, furniture, "
+                                      "clutter or a target location", m.loc_of(role), f"{key}.{role}"))
+    for person, (m, key) in zip(world.people, places.people, strict=True):
+        r.attempt(lambda p=person, m=m, key=key: _check_route(r, p, m, f"{key}.route", seg, movables, open_floor))
+
+
+def _check_route(r: Reader, person: Person, m: YMap, key: str, seg: np.ndarray, movables: np.ndarray,
+                 open_floor) -> None:
+    """A person's route: its points clear of walls, its legs not crossing one, not through clutter or targets."""
+    pts = np.array(person.route)
+    route_loc = m.loc_of("route")
+    bad = np.flatnonzero((_clearance(pts, seg) < person.radius) | ~open_floor(pts))
+    if len(bad):
+        j = int(bad[0])
+        raise r.err(f"route point {pts[j].tolist()} is inside a wall or closer than the radius to one",
+                    m["route"].loc_of(j), key)
+    legs = np.hstack([pts[:-1], pts[1:]])
+    crossing = _segments_cross(legs, seg)
+    if crossing.any():
+        j = int(np.flatnonzero(crossing)[0])
+        raise r.err(f"route leg {j} -> {j + 1} crosses a wall", route_loc, key)
+    along = _densify(pts, 0.05)
+    near = _clearance(along, movables) < person.radius
+    if near.any():
+        xy = np.round(along[int(np.argmax(near))], 2).tolist()
+        raise r.err(f"the route passes through clutter or a target location near {xy}", route_loc, key)
 
 
 def open_floor_test(seg: np.ndarray):

@@ -26,10 +26,10 @@ from ..located import YMap, parse_located, read_text
 from ..maps.convert import extract_segments
 from ..maps.occupancy import load_ros_map
 from ..maps.vectormap import VectorMap, load_vectormap
-from .checks import check_geometry, signed_area
+from .checks import Places, check_geometry, signed_area
 from .crop import CropBox, clip_segments, crop_map
 from .model import DIFFICULTIES, Obstacle, Person, TargetLocation, World, box_polygon
-from .reader import Reader
+from .reader import Reader, Recorded, raise_all
 
 
 def shipped_world(name: str = "apartment") -> Path:
@@ -47,66 +47,60 @@ _TOP_KEYS = ("name", "description", "map", "map_crop", "target_size", "targets",
 def load_world(path: str | Path) -> World:
     """Read and check a world file; the map path inside it is relative to the world file's folder.
 
-    Each section is read even when another failed, so every section's first problem is reported at once
-    (one InputError, or a ValidationFailed listing several); geometry is checked once all sections read."""
+    Every section is read item by item and the geometry is checked on what could be read, so all problems of the
+    file and its map are reported at once (one InputError, or a ValidationFailed listing each)."""
     path = Path(path)
     r, root = _read_root(path, required=("map", "target_size", "targets"))
-    errors: list[InputError] = []
-
-    def section(read, default):
-        try:
-            return read()
-        except ValidationFailed as e:
-            errors.extend(e.errors)
-        except InputError as e:
-            errors.append(e)
-        return default
-
-    map_path, vmap = section(lambda: _read_map(r, root, path), (None, None))
-    name = section(lambda: r.field(root, "name", "name", "text", path.parent.name or path.stem), path.stem)
-    size = section(lambda: _read_size(r, root), None)
-    targets = section(lambda: _read_targets(r, root), None)
-    clutter = section(lambda: _read_clutter(r, root), [])
-    people = section(lambda: _read_people(r, root), [])
-    ics, ic_names = section(lambda: _read_initial_conditions(r, root), ([], []))
-    target_sets = section(lambda: _read_target_sets(r, root, targets), []) if targets is not None else []
-    _raise(errors)
-    world = World(name=name, map=vmap, map_path=map_path, target_size=size, targets=targets, path=path)
+    places = Places()
+    map_path, vmap = r.attempt(lambda: _read_map(r, root, path), (None, None))
+    name = r.attempt(lambda: r.field(root, "name", "name", "text", path.parent.name or path.stem), path.stem)
+    size = r.attempt(lambda: _read_size(r, root)) if "target_size" in root else None
+    targets = r.attempt(lambda: _read_targets(r, root, places)) if "targets" in root else None
+    clutter = r.attempt(lambda: _read_clutter(r, root, places), [])
+    people = r.attempt(lambda: _read_people(r, root, places), [])
+    ics, ic_names = r.attempt(lambda: _read_initial_conditions(r, root, places), ([], []))
+    target_sets = r.attempt(lambda: _read_target_sets(r, root, places.target_names), []) \
+        if targets is not None else []
+    world = World(name=name, map=vmap, map_path=map_path, target_size=size, targets=targets or {}, path=path)
     world.clutter, world.people = clutter, people
     world.initial_conditions, world.initial_condition_names = ics, ic_names
     world.target_sets = target_sets
-    check_geometry(r, root, world)
+    if vmap is not None:
+        check_geometry(r, world, places)
+    r.raise_errors()
     return world
-
-
-def _raise(errors: list[InputError]) -> None:
-    """Raise the one problem as it is, or several as a ValidationFailed."""
-    if len(errors) == 1:
-        raise errors[0]
-    if errors:
-        raise ValidationFailed(errors)
 
 
 def load_world_map(path: str | Path) -> VectorMap:
     """Only the map of a world file (cropped by its ``map_crop``): what targets are placed on, before there are any."""
     path = Path(path)
     r, root = _read_root(path, required=("map",))
-    return _read_map(r, root, path)[1]
+    vmap = r.attempt(lambda: _read_map(r, root, path)[1])
+    r.raise_errors()
+    return vmap
 
 
 def _read_root(path: Path, required: tuple[str, ...]) -> tuple[Reader, YMap]:
+    """The world file's top mapping; its unknown or missing keys are recorded, the sections still read."""
     text = read_text(path, what="world file")
     try:
         root = parse_located(text, str(path))
     except ValidationFailed as e:
-        _raise(e.errors)
+        raise_all(e.errors)
     r = Reader()
+    loc = SourceLocation(str(path), 1, 1)
     if root is None:
-        raise r.err("empty world file", SourceLocation(str(path), 1, 1), None)
-    return r, r.mapping(root, SourceLocation(str(path), 1, 1), "world", allowed=_TOP_KEYS, required=required)
+        raise r.err("empty world file", loc, None)
+    if not isinstance(root, dict):
+        r.mapping(root, loc, "world")     # raises: not a mapping
+    r.attempt(lambda: r.mapping(root, loc, "world", allowed=_TOP_KEYS))
+    r.attempt(lambda: r.mapping(root, loc, "world", required=required))
+    return r, root
 
 
 def _read_map(r: Reader, root: YMap, path: Path) -> tuple[Path, VectorMap]:
+    if "map" not in root:
+        raise Recorded              # reported with the file's missing keys
     rel = r.field(root, "map", "map", "text")
     map_path = (path.parent / rel).resolve()
     if not map_path.is_file():
@@ -162,129 +156,198 @@ def _read_size(r: Reader, root: YMap) -> tuple[float, float]:
     return size
 
 
-def _read_targets(r: Reader, root: YMap) -> dict[str, TargetLocation]:
+def _read_targets(r: Reader, root: YMap, places: Places) -> dict[str, TargetLocation]:
     raw = root["targets"]
     loc = root.loc_of("targets")
+    before = len(r.errors)
     if isinstance(raw, dict):
         items = [(name, raw[name], raw.loc_of(name)) for name in raw]
     else:
         seq = r.seq(raw, loc, "targets")
         items = []
         for i, item in enumerate(seq):
-            m = r.mapping(item, seq.loc_of(i), f"targets[{i}]", required=("name",))
-            items.append((r.field(m, "name", f"targets[{i}]", "text"), m, seq.loc_of(i)))
-    if not items:
+            named = r.attempt(lambda i=i, item=item: _named(r, item, seq.loc_of(i), f"targets[{i}]"))
+            if named is not None:
+                items.append((*named, seq.loc_of(i)))
+    places.target_names = list(dict.fromkeys(name for name, _, _ in items))
+    if not items and len(r.errors) == before:
         raise r.err("at least one target location is needed", loc, "targets")
     targets: dict[str, TargetLocation] = {}
     for name, spec, ln in items:
-        key = f"targets.{name}"
-        if not isinstance(name, str) or not name.strip():
-            raise r.err(f"a target location name must be a non-empty string, got {brief(name)}", ln, "targets")
-        if name in targets:
-            raise r.err("duplicate target location name", ln, key)
-        m = r.mapping(spec, ln, key, allowed=("name", "x", "y", "yaw", "yaw_deg", "difficulty"),
-                      required=("x", "y", "difficulty"))
+        target = r.attempt(lambda n=name, m=spec, at=ln: _read_target(r, n, m, at, targets))
+        if target is not None:
+            targets[name] = target
+            places.targets[name] = ln
+    return targets
+
+
+def _named(r: Reader, item: object, loc: SourceLocation, key: str) -> tuple[str, YMap]:
+    """A target of the list form: its name and its mapping."""
+    m = r.mapping(item, loc, key, required=("name",))
+    return r.field(m, "name", key, "text"), m
+
+
+def _read_target(r: Reader, name: object, spec: object, ln: SourceLocation,
+                 targets: dict[str, TargetLocation]) -> TargetLocation:
+    key = f"targets.{name}"
+    if not isinstance(name, str) or not name.strip():
+        raise r.err(f"a target location name must be a non-empty string, got {brief(name)}", ln, "targets")
+    if name in targets:
+        raise r.err("duplicate target location name", ln, key)
+    m = r.mapping(spec, ln, key, allowed=("name", "x", "y", "yaw", "yaw_deg", "difficulty"),
+                  required=("x", "y", "difficulty"))
+
+    def difficulty() -> str:
         diff = r.field(m, "difficulty", key, "text")
         if diff not in DIFFICULTIES:
             raise r.err(f"difficulty must be one of {', '.join(DIFFICULTIES)}, got {brief(diff)}",
                         m.loc_of("difficulty"), f"{key}.difficulty")
-        targets[name] = TargetLocation(name, r.field(m, "x", key, "number"), r.field(m, "y", key, "number"),
-                                       r.yaw(m, key), diff)
-    return targets
+        return diff
+
+    diff, x, y, yaw = r.each(difficulty, lambda: r.field(m, "x", key, "number"), lambda: r.field(m, "y", key, "number"),
+                             lambda: r.yaw(m, key))
+    return TargetLocation(name, x, y, yaw, diff)
 
 
-def _read_clutter(r: Reader, root: YMap) -> list[Obstacle]:
+def _read_clutter(r: Reader, root: YMap, places: Places) -> list[Obstacle]:
     if "clutter" not in root or root["clutter"] is None:
         return []
     seq = r.seq(root["clutter"], root.loc_of("clutter"), "clutter")
     out = []
     for i, item in enumerate(seq):
-        key = f"clutter[{i}]"
-        m = r.mapping(item, seq.loc_of(i), key, allowed=("name", "box", "polygon"))
-        name = r.field(m, "name", key, "text", f"clutter {i + 1}")
-        if ("box" in m) == ("polygon" in m):
-            raise r.err("give exactly one of 'box' or 'polygon'", seq.loc_of(i), key)
-        if "box" in m:
-            bkey = f"{key}.box"
-            b = r.mapping(m["box"], m.loc_of("box"), bkey, allowed=("x", "y", "yaw", "yaw_deg", "length", "width"),
-                          required=("x", "y", "length", "width"))
-            poly = box_polygon(r.field(b, "x", bkey, "number"), r.field(b, "y", bkey, "number"), r.yaw(b, bkey),
-                               r.field(b, "length", bkey, "number", positive=True),
-                               r.field(b, "width", bkey, "number", positive=True))
-        else:
-            pkey = f"{key}.polygon"
-            ps = r.seq(m["polygon"], m.loc_of("polygon"), pkey, min_len=3)
-            poly = np.array([r.point(p, ps.loc_of(j), f"{pkey}[{j}]") for j, p in enumerate(ps)])
-            if abs(signed_area(poly)) < 1e-6:
-                raise r.err("polygon has no area", m.loc_of("polygon"), pkey)
-            if signed_area(poly) < 0:
-                poly = poly[::-1].copy()
-        out.append(Obstacle(name, poly))
+        ob = r.attempt(lambda i=i, item=item: _read_obstacle(r, item, seq.loc_of(i), i))
+        if ob is not None:
+            out.append(ob)
+            places.clutter.append((seq.loc_of(i), f"clutter[{i}]"))
     return out
 
 
-def _read_people(r: Reader, root: YMap) -> list[Person]:
+def _read_obstacle(r: Reader, item: object, loc: SourceLocation, i: int) -> Obstacle:
+    key = f"clutter[{i}]"
+    m = r.mapping(item, loc, key, allowed=("name", "box", "polygon"))
+    if ("box" in m) == ("polygon" in m):
+        raise r.err("give exactly one of 'box' or 'polygon'", loc, key)
+    if "box" in m:
+        bkey = f"{key}.box"
+        b = r.mapping(m["box"], m.loc_of("box"), bkey, allowed=("x", "y", "yaw", "yaw_deg", "length", "width"),
+                      required=("x", "y", "length", "width"))
+        name, x, y, yaw, length, width = r.each(
+            lambda: r.field(m, "name", key, "text", f"clutter {i + 1}"), lambda: r.field(b, "x", bkey, "number"),
+            lambda: r.field(b, "y", bkey, "number"), lambda: r.yaw(b, bkey),
+            lambda: r.field(b, "length", bkey, "number", positive=True),
+            lambda: r.field(b, "width", bkey, "number", positive=True))
+        return Obstacle(name, box_polygon(x, y, yaw, length, width))
+    pkey = f"{key}.polygon"
+    ps = r.seq(m["polygon"], m.loc_of("polygon"), pkey, min_len=3)
+    name, *points = r.each(lambda: r.field(m, "name", key, "text", f"clutter {i + 1}"),
+                           *(lambda j=j, p=p: r.point(p, ps.loc_of(j), f"{pkey}[{j}]") for j, p in enumerate(ps)))
+    poly = np.array(points)
+    if abs(signed_area(poly)) < 1e-6:
+        raise r.err("polygon has no area", m.loc_of("polygon"), pkey)
+    if signed_area(poly) < 0:
+        poly = poly[::-1].copy()
+    return Obstacle(name, poly)
+
+
+def _read_people(r: Reader, root: YMap, places: Places) -> list[Person]:
     if "people" not in root or root["people"] is None:
         return []
     seq = r.seq(root["people"], root.loc_of("people"), "people")
     out = []
     for i, item in enumerate(seq):
-        key = f"people[{i}]"
-        m = r.mapping(item, seq.loc_of(i), key, allowed=("name", "route", "speed", "radius"), required=("route",))
-        rs = r.seq(m["route"], m.loc_of("route"), f"{key}.route", min_len=2)
-        route = [r.point(p, rs.loc_of(j), f"{key}.route[{j}]") for j, p in enumerate(rs)]
-        out.append(Person(r.field(m, "name", key, "text", f"person {i + 1}"), route,
-                          r.field(m, "speed", key, "number", 0.5, positive=True),
-                          r.field(m, "radius", key, "number", 0.25, positive=True)))
+        person = r.attempt(lambda i=i, item=item: _read_person(r, item, seq.loc_of(i), i))
+        if person is not None:
+            out.append(person)
+            places.people.append((item, f"people[{i}]"))
     return out
 
 
-def _read_initial_conditions(r: Reader, root: YMap) -> tuple[list[dict[str, Pose2D]], list[str]]:
+def _read_person(r: Reader, item: object, loc: SourceLocation, i: int) -> Person:
+    key = f"people[{i}]"
+    m = r.mapping(item, loc, key, allowed=("name", "route", "speed", "radius"), required=("route",))
+
+    def route() -> list[tuple[float, float]]:
+        rs = r.seq(m["route"], m.loc_of("route"), f"{key}.route", min_len=2)
+        return r.each(*(lambda j=j, p=p: r.point(p, rs.loc_of(j), f"{key}.route[{j}]") for j, p in enumerate(rs)))
+
+    points, name, speed, radius = r.each(route, lambda: r.field(m, "name", key, "text", f"person {i + 1}"),
+                                         lambda: r.field(m, "speed", key, "number", 0.5, positive=True),
+                                         lambda: r.field(m, "radius", key, "number", 0.25, positive=True))
+    return Person(name, points, speed, radius)
+
+
+def _read_initial_conditions(r: Reader, root: YMap, places: Places) -> tuple[list[dict[str, Pose2D]], list[str]]:
     if "initial_conditions" not in root:
         return [], []
     seq = r.seq(root["initial_conditions"], root.loc_of("initial_conditions"), "initial_conditions", min_len=1)
     raw = []
     for i, item in enumerate(seq):
-        key = f"initial_conditions[{i}]"
-        m = r.mapping(item, seq.loc_of(i), key)
-        name = r.field(m, "name", key, "text", f"IC{i + 1}")
-        poses = {role: r.pose(m[role], m.loc_of(role), f"{key}.{role}") for role in m if role != "name"}
-        if not poses:
-            raise r.err("an initial condition needs a start pose for at least one robot role", seq.loc_of(i), key)
-        raw.append((name, poses, m, key))
+        ic = r.attempt(lambda i=i, item=item: _read_initial_condition(r, item, seq.loc_of(i), i))
+        if ic is not None:
+            raw.append(ic)
     if "roles" in root:
-        rs = r.seq(root["roles"], root.loc_of("roles"), "roles", min_len=1)
-        roles = [r.text(v, rs.loc_of(j), f"roles[{j}]") for j, v in enumerate(rs)]
-    else:
+        roles = r.attempt(lambda: _read_roles(r, root))
+    if "roles" not in root or roles is None:
         roles = list(dict.fromkeys(role for _, poses, _, _ in raw for role in poses))
     for name, poses, m, key in raw:
         for role in roles:
             if role not in poses:
-                raise r.err(f"initial condition {name} has no start pose for role '{role}' "
-                            f"(roles: {', '.join(roles)})", m.loc, f"{key}.{role}")
+                r.errors.append(r.err(f"initial condition {name} has no start pose for role '{role}' "
+                                      f"(roles: {', '.join(roles)})", m.loc, f"{key}.{role}"))
         for role in poses:
             if role not in roles:
-                raise r.err(f"role '{role}' is not one of the world's roles ({', '.join(roles)})",
-                            m.loc_of(role), f"{key}.{role}")
-    return [{role: poses[role] for role in roles} for _, poses, _, _ in raw], [name for name, *_ in raw]
+                r.errors.append(r.err(f"role '{role}' is not one of the world's roles ({', '.join(roles)})",
+                                      m.loc_of(role), f"{key}.{role}"))
+        places.initial_conditions.append((m, key))
+    ordered = [{**{role: poses[role] for role in roles if role in poses}, **poses} for _, poses, _, _ in raw]
+    return ordered, [name for name, *_ in raw]
 
 
-def _read_target_sets(r: Reader, root: YMap, targets: dict[str, TargetLocation]) -> list[list[str]]:
+def _read_initial_condition(r: Reader, item: object, loc: SourceLocation,
+                            i: int) -> tuple[str, dict[str, Pose2D], YMap, str]:
+    key = f"initial_conditions[{i}]"
+    m = r.mapping(item, loc, key)
+    roles = [role for role in m if role != "name"]
+    name, *poses = r.each(lambda: r.field(m, "name", key, "text", f"IC{i + 1}"),
+                          *(lambda role=role: r.pose(m[role], m.loc_of(role), f"{key}.{role}") for role in roles))
+    if not roles:
+        raise r.err("an initial condition needs a start pose for at least one robot role", loc, key)
+    return name, dict(zip(roles, poses, strict=True)), m, key
+
+
+def _read_roles(r: Reader, root: YMap) -> list[str]:
+    rs = r.seq(root["roles"], root.loc_of("roles"), "roles", min_len=1)
+    return r.each(*(lambda j=j, v=v: r.text(v, rs.loc_of(j), f"roles[{j}]") for j, v in enumerate(rs)))
+
+
+def _read_target_sets(r: Reader, root: YMap, known: list[str]) -> list[list[str]]:
+    """The sets of target locations; a name is checked against every name written under ``targets`` (a target
+    whose fields are bad is reported there, not again here)."""
     if "target_sets" not in root:
         return []
     seq = r.seq(root["target_sets"], root.loc_of("target_sets"), "target_sets")
     out = []
     for i, item in enumerate(seq):
-        key = f"target_sets[{i}]"
-        s = r.seq(item, seq.loc_of(i), key, min_len=1)
-        names = []
-        for j, n in enumerate(s):
-            n = r.text(n, s.loc_of(j), f"{key}[{j}]")
-            if n not in targets:
-                raise r.err(f"unknown target location {brief(n)} (known: {', '.join(targets)})", s.loc_of(j),
-                            f"{key}[{j}]")
-            if n in names:
-                raise r.err(f"target location {brief(n)} appears twice in one set", s.loc_of(j), f"{key}[{j}]")
-            names.append(n)
-        out.append(names)
+        names = r.attempt(lambda i=i, item=item: _read_target_set(r, item, seq.loc_of(i), f"target_sets[{i}]", known))
+        if names is not None:
+            out.append(names)
     return out
+
+
+def _read_target_set(r: Reader, item: object, loc: SourceLocation, key: str, known: list[str]) -> list[str]:
+    s = r.seq(item, loc, key, min_len=1)
+    names: list[str] = []
+    for j, n in enumerate(s):
+        n = r.attempt(lambda j=j, n=n: r.text(n, s.loc_of(j), f"{key}[{j}]"))
+        if n is None:
+            continue
+        if n not in known:
+            r.errors.append(r.err(f"unknown target location {brief(n)} (known: {', '.join(known)})",
+                                  s.loc_of(j), f"{key}[{j}]"))
+        elif n in names:
+            r.errors.append(r.err(f"target location {brief(n)} appears twice in one set", s.loc_of(j), f"{key}[{j}]"))
+        else:
+            names.append(n)
+    if len(names) != len(s):
+        raise Recorded
+    return names

@@ -1,32 +1,72 @@
-"""Typed reading of a located YAML tree: numbers, texts, poses and points, errors at file:line:column and key."""
+"""Typed reading of a located YAML tree: numbers, texts, poses and points, errors at file:line:column and key.
+
+A Reader also collects: ``attempt`` and ``each`` record an item's problems and go on to the next item, so a
+file reports all its problems in one pass."""
 
 from __future__ import annotations
 
 import math
-from typing import Any
+from collections.abc import Callable
+from typing import Any, TypeVar
 
-from ..errors import InputError, SourceLocation, brief
+from ..errors import InputError, SourceLocation, ValidationFailed, brief
 from ..geometry import Pose2D
 from ..located import YList, YMap
+
+T = TypeVar("T")
+
+
+class Recorded(Exception):
+    """An item's problems are already in ``Reader.errors``: the item is left out, the reading goes on."""
 
 
 class Reader:
     """Typed access to the located YAML tree (live_bt.located) that raises InputError with file:line:column
-    and a dotted key; ``loc`` arguments are where the value being read is written."""
+    and a dotted key; ``loc`` arguments are where the value being read is written. ``errors`` holds the
+    problems recorded by ``attempt`` and ``each``."""
+
+    def __init__(self) -> None:
+        self.errors: list[InputError] = []
 
     def err(self, message: str, loc: SourceLocation, key: str | None) -> InputError:
         return InputError(message, loc, key)
 
+    def attempt(self, read: Callable[[], T], default: Any = None) -> T | Any:
+        """``read()``, or ``default`` once its problems are recorded (one bad item does not hide the next)."""
+        try:
+            return read()
+        except Recorded:
+            pass
+        except ValidationFailed as exc:
+            self.errors.extend(exc.errors)
+        except InputError as exc:
+            self.errors.append(exc)
+        return default
+
+    def each(self, *reads: Callable[[], Any]) -> list[Any]:
+        """Every read's value; when any fails, the problems of all are recorded and Recorded is raised."""
+        before = len(self.errors)
+        failed = object()
+        values = [self.attempt(read, failed) for read in reads]
+        if any(v is failed for v in values) or len(self.errors) != before:
+            raise Recorded
+        return values
+
+    def raise_errors(self) -> None:
+        """Raise the recorded problems (see ``raise_all``)."""
+        raise_all(self.errors)
+
     def mapping(self, value: Any, loc: SourceLocation, key: str, allowed: tuple[str, ...] | None = None,
                 required: tuple[str, ...] = ()) -> YMap:
+        """``value`` if it is a mapping of allowed keys holding the required ones; else every unknown key (or,
+        with none, every missing key) is raised at once."""
         if not isinstance(value, dict):
             raise self.err(f"expected a mapping, got {kind_of(value)}", loc, key)
-        for k in value:
-            if allowed is not None and k not in allowed:
-                raise self.err(f"unknown key (allowed: {', '.join(allowed)})", value.loc_of(k), f"{key}.{k}")
-        for k in required:
-            if k not in value:
-                raise self.err(f"missing required key '{k}'", value.loc, key)
+        problems = [self.err(f"unknown key (allowed: {', '.join(allowed)})", value.loc_of(k), f"{key}.{k}")
+                    for k in value if allowed is not None and k not in allowed]
+        if not problems:   # a misspelt key is one problem, not also the required key it was meant to be
+            problems = [self.err(f"missing required key '{k}'", value.loc, key) for k in required if k not in value]
+        raise_all(problems)
         return value
 
     def seq(self, value: Any, loc: SourceLocation, key: str, min_len: int = 0) -> YList:
@@ -66,13 +106,23 @@ class Reader:
 
     def pose(self, value: Any, loc: SourceLocation, key: str) -> Pose2D:
         m = self.mapping(value, loc, key, allowed=("x", "y", "yaw", "yaw_deg"), required=("x", "y"))
-        return Pose2D(self.field(m, "x", key, "number"), self.field(m, "y", key, "number"), self.yaw(m, key))
+        return Pose2D(*self.each(lambda: self.field(m, "x", key, "number"), lambda: self.field(m, "y", key, "number"),
+                                 lambda: self.yaw(m, key)))
 
     def point(self, value: Any, loc: SourceLocation, key: str) -> tuple[float, float]:
         s = self.seq(value, loc, key)
         if len(s) != 2:
             raise self.err(f"expected a point [x, y], got {len(s)} value(s)", loc, key)
-        return (self.number(s[0], s.loc_of(0), key), self.number(s[1], s.loc_of(1), key))
+        x, y = self.each(lambda: self.number(s[0], s.loc_of(0), key), lambda: self.number(s[1], s.loc_of(1), key))
+        return (x, y)
+
+
+def raise_all(errors: list[InputError]) -> None:
+    """Raise the problems: one as it is, several as a ValidationFailed; nothing when there are none."""
+    if len(errors) == 1:
+        raise errors[0]
+    if errors:
+        raise ValidationFailed(errors)
 
 
 def kind_of(value: Any) -> str:

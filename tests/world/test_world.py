@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 from scipy import ndimage
 
-from live_bt.errors import InputError
+from live_bt.errors import InputError, ValidationFailed
 from live_bt.geometry import Pose2D
 from live_bt.maps.convert import rasterize
 from live_bt.maps.navgrid import NavGrid
@@ -188,6 +188,32 @@ def test_errors_name_file_line_and_key(tmp_path, old, new, line, key, words):
     assert words in str(err) and f"{path}:{line}" in str(err)
 
 
+def test_every_problem_of_every_section_at_once(tmp_path):
+    """Two bad targets, bad fields of one clutter box, a person and two start poses: each at its line and key,
+    the readable items checked for geometry, and a bad target not reported again by the target sets."""
+    text = (GOOD.replace("A: {x: 2.0, y: 2.0,", "A: {x: two, y: .nan,")
+            .replace("B: {x: 5.0, y: 6.0, difficulty: hard}", "B: {x: 5.0, y: 6.0, difficulty: tricky}")
+            .replace("box: {x: 4.0, y: 3.0, length: 0.5, width: 0.5}", "box: {x: 4.0, y: 3.0, length: -1, width: no}")
+            .replace("route: [[1, 7], [9, 7]]", "route: [[1, 7], [7.5, 5.5]]")
+            .replace("a1: {x: 1.0, y: 1.0, yaw: 0.5}", "a1: {x: 0.05, y: 4.0, yaw: 0.5}")
+            .replace("    hsr: {x: 9.0, y: 2.0, yaw_deg: 180}", "    hsr: {x: 9.0, yaw_deg: 180}")
+            + "colour: red\n")
+    path = _write(tmp_path, text)
+    with pytest.raises(ValidationFailed) as exc:
+        load_world(path)
+    got = [(e.location.line, e.location.column, e.key) for e in exc.value.errors]
+    assert got == [
+        (5, 10, "targets.A.x"), (5, 18, "targets.A.y"),
+        (6, 35, "targets.B.difficulty"),
+        (8, 47, "clutter[0].box.length"), (8, 58, "clutter[0].box.width"),
+        (11, 31, "people[0].route"),
+        (13, 9, "initial_conditions[0].a1"),
+        (17, 10, "initial_conditions[1].hsr"),
+        (21, 9, "world.colour"),
+    ], str(exc.value)
+    assert all(str(e).startswith(f"{path}:") for e in exc.value.errors)
+
+
 def test_yaml_syntax_and_missing_file_errors(tmp_path):
     path = _write(tmp_path, GOOD.replace("  A: {x: 2.0, y: 2.0,", "  A: {x: 2.0, y: [2.0,", 1))
     with pytest.raises(InputError, match=r"world\.yaml:5"):
@@ -204,9 +230,10 @@ def test_yaml_syntax_and_missing_file_errors(tmp_path):
 
 def test_declared_roles_must_all_have_poses(tmp_path):
     path = _write(tmp_path, GOOD.replace("initial_conditions:\n", "roles: [a1, hsr, drone]\ninitial_conditions:\n"))
-    with pytest.raises(InputError, match="role 'drone'") as exc:
+    with pytest.raises(ValidationFailed, match="role 'drone'") as exc:
         load_world(path)
-    assert exc.value.location.line == 14 and exc.value.key == "initial_conditions[0].drone"
+    got = [(e.location.line, e.key) for e in exc.value.errors]
+    assert got == [(14, "initial_conditions[0].drone"), (16, "initial_conditions[1].drone")], got
 
 
 def test_targets_as_a_list_and_map_errors_pass_through(tmp_path):
