@@ -90,10 +90,11 @@ def check_value(param: Param, value: Any, loc: SourceLocation, key: str, problem
 
 
 def check_mapping(data: Any, spec: dict[str, Param], where: str, loc: SourceLocation, problems: Problems,
-                  prefix: str = "") -> dict[str, Any]:
-    """Validate a YAML mapping against ``spec``: unknown keys (with a hint), missing required keys, types.
+                  prefix: str = "", required: bool = True) -> dict[str, Any]:
+    """Validate a YAML mapping against ``spec``: unknown keys (with a hint), missing required keys (unless not
+    ``required``: part of the mapping is in a file that could not be read), types.
 
-    Returns the values with defaults filled in (keys whose value was bad are left out).
+    Returns the values with defaults filled in (keys whose value was bad or missing are left out).
     """
     out: dict[str, Any] = {}
     if data is None:
@@ -113,7 +114,8 @@ def check_mapping(data: Any, spec: dict[str, Param], where: str, loc: SourceLoca
         if key in data:
             continue
         if param.required:
-            problems.add(f"missing required parameter of {where}", loc, f"{prefix}{key}")
+            if required:
+                problems.add(f"missing required parameter of {where}", loc, f"{prefix}{key}")
         else:
             out[key] = param.default
     return out

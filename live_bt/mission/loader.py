@@ -26,7 +26,7 @@ from ..team.region_registry import RegistryParams
 from ..team.search_map import SearchMapParams
 from ..team.viewpoints import ViewpointParams
 from ..world.loader import load_world
-from .checks import check_mapping
+from .checks import check_mapping, check_value
 from .plugin_params import refused
 from .problems import Problems, suggest
 from .schema import CAMERA, LIDAR, LIVE, MODEL, PLANNER, ROBOT, RUN, SERVER, TOP
@@ -91,6 +91,8 @@ SECTION_PARAMS = (("live", "classifier", ClassifierParams.from_dict), ("live", "
                   ("server", "regions", RegistryParams.from_dict), ("server", "search_map", SearchMapParams.from_dict),
                   ("server", "viewpoint", ViewpointParams.from_dict))
 
+COMMAND_LINE = SourceLocation("command line")
+
 MAX_GRID_CELLS = 50_000_000   # cells of the server's grid (map extent / server.grid_resolution, squared)
 
 
@@ -134,19 +136,24 @@ def _merge(base: YMap, over: YMap) -> YMap:
 
 
 def _load_with_includes(path: Path, problems: Problems, files: list[str], roots: tuple[Path, ...],
-                        stack: tuple[Path, ...] = ()) -> YMap:
+                        unread: list[Path], stack: tuple[Path, ...] = ()) -> YMap:
+    """The mission file merged over its includes; a file that cannot be read (or an include that cannot be
+    found) adds its problems, its path to ``unread``, and nothing to the merge."""
     try:
         data = load_located(path, display_path(path))
     except ValidationFailed as exc:
         problems.extend(exc.errors)
+        unread.append(path)
         return YMap(SourceLocation(display_path(path)))
     except InputError as exc:
         problems.extend([exc])
+        unread.append(path)
         return YMap(SourceLocation(display_path(path)))
     files.append(display_path(path))
     if not isinstance(data, YMap):
         problems.add("a mission file is a mapping of sections (world, team, planner, live, tree, ...)",
                      getattr(data, "loc", SourceLocation(display_path(path), 1, 1)))
+        unread.append(path)
         return YMap(SourceLocation(display_path(path)))
     includes = data.get("include")
     if includes is None:
@@ -162,16 +169,18 @@ def _load_with_includes(path: Path, problems: Problems, files: list[str], roots:
             target = confined(path.parent / inc, roots, item_loc, "include")
         except InputError as exc:
             problems.extend([exc])
+            unread.append(path.parent / inc)
             continue
         if not target.is_file():
             near = [p.name for p in path.parent.glob("*.yaml")]
             problems.add(f"included file not found: {display_path(target)}.{suggest(Path(inc).name, near)}",
                          item_loc, inc)
+            unread.append(target)
             continue
         if target in stack or target == path:
             problems.add(f"include cycle: {' -> '.join(p.name for p in stack + (path, target))}", item_loc, inc)
             continue
-        included = _load_with_includes(target, problems, files, roots, stack + (path,))
+        included = _load_with_includes(target, problems, files, roots, unread, stack + (path,))
         for own_key in OWN_KEYS:                # a mission's name and description are its own, not inherited
             included.pop(own_key, None)
         merged = _merge(merged, included)
@@ -276,7 +285,24 @@ def _check_section_params(sections: dict[str, dict], data: YMap, problems: Probl
             _check_with(builder, value, location_of(parent, sub, data.loc), f"{section}.{sub}", problems)
 
 
-def _check_world(mission: Mission, data: YMap, wloc: SourceLocation, problems: Problems) -> None:
+def flag_name(key: str) -> str:
+    """The command-line flag that sets ``run.KEY`` (``initial_condition`` -> ``--initial-condition``)."""
+    return "--" + key.replace("_", "-")
+
+
+def _apply_flags(run: dict[str, Any], flags: dict[str, Any], problems: Problems) -> None:
+    """Command-line values of ``run`` keys, checked by the same Params as the file's, replace them in ``run``."""
+    for key, value in flags.items():
+        if key not in RUN:
+            problems.add(f"no run key '{key}'.{suggest(key, RUN)}", COMMAND_LINE, flag_name(key))
+            continue
+        checked = check_value(RUN[key], value, COMMAND_LINE, flag_name(key), problems)
+        if checked is not None:
+            run[key] = checked
+
+
+def _check_world(mission: Mission, data: YMap, wloc: SourceLocation, problems: Problems,
+                 flags: set[str]) -> None:
     try:
         world = load_world(mission.world_path)
     except ValidationFailed as exc:
@@ -291,12 +317,17 @@ def _check_world(mission: Mission, data: YMap, wloc: SourceLocation, problems: P
     mission.world = world
     ics = list(getattr(world, "initial_conditions", []) or [])
     run_map = data.get("run")
-    for key, options, what in (("initial_condition", ics, "initial conditions"),
-                               ("targets", list(world.target_sets), "target sets")):
+    for key, options, what in (("initial_condition", ics, "initial condition"),
+                               ("targets", list(world.target_sets), "target set")):
         k = mission.run.get(key)
-        if k is not None and options and k >= len(options):
-            problems.add(f"index {k} does not exist: the world has {len(options)} {what} (0..{len(options) - 1})",
-                         location_of(run_map, key, data.loc), f"run.{key}")
+        if k is not None and not options:   # a run picks one (executive.assembly.choose_run)
+            problems.add(f"the world {display_path(mission.world_path)} has no {what}s: a run needs one", wloc,
+                         "world")
+        elif k is not None and k >= len(options):
+            at, name = (COMMAND_LINE, flag_name(key)) if key in flags else (location_of(run_map, key, data.loc),
+                                                                            f"run.{key}")
+            problems.add(f"{what} {k} does not exist: the world has {len(options)} {what}s (0..{len(options) - 1}) "
+                         f"in {display_path(mission.world_path)}", at, name)
     resolution = mission.server.get("grid_resolution")
     if resolution:
         xmin, ymin, xmax, ymax = world.map.bounds()
@@ -318,10 +349,13 @@ def _check_world(mission: Mission, data: YMap, wloc: SourceLocation, problems: P
 
 def load_mission(name_or_path: str | os.PathLike, overrides: dict[str, str] | None = None,
                  check_plugins: bool = True, load_world: bool = True,
-                 world_override: Path | None = None, roots: tuple[Path, ...] = ()) -> Mission:
+                 world_override: Path | None = None, roots: tuple[Path, ...] = (),
+                 run_flags: dict[str, Any] | None = None) -> Mission:
     """Load and validate a mission; raises ValidationFailed (all problems of every file, its world's too).
 
     ``world_override`` replaces the mission's ``world`` key (the bench runs shipped missions on other worlds).
+    ``run_flags`` are command-line values of ``run`` keys (``seed``, ``initial_condition``, ``targets``,
+    ``time_limit``): checked as the file's values are, against the world too, and then in force.
     Files the mission names (include, tree, world) must lie in its folder tree, the installed missions or
     ``roots``.
     """
@@ -329,14 +363,22 @@ def load_mission(name_or_path: str | os.PathLike, overrides: dict[str, str] | No
     allowed = (path.parent, shipped_root(), *map(Path, roots))
     problems = Problems()
     files: list[str] = []
-    data = _load_with_includes(path, problems, files, allowed)
-    problems.raise_if_any()              # a file that is not YAML leaves nothing to check the rest against
-    top = check_mapping(data, TOP, "a mission", data.loc, problems)
-    planner = check_mapping(data.get("planner"), PLANNER, "planner", data.loc_of("planner"), problems, "planner.") \
-        if "planner" in data else {}
-    live = check_mapping(data.get("live"), LIVE, "live", data.loc_of("live"), problems, "live.")
-    server = check_mapping(data.get("server"), SERVER, "server", data.loc_of("server"), problems, "server.")
-    run = check_mapping(data.get("run"), RUN, "run", data.loc_of("run"), problems, "run.")
+    unread: list[Path] = []
+    data = _load_with_includes(path, problems, files, allowed, unread)
+    if path in unread:
+        problems.raise_if_any()          # the mission's own file is not YAML: nothing to check the rest against
+    # an included file that could not be read leaves its keys out of the merge: a key missing then is not reported,
+    # every other check still runs
+    need = not unread
+    top = check_mapping(data, TOP, "a mission", data.loc, problems, required=need)
+    planner = check_mapping(data.get("planner"), PLANNER, "planner", data.loc_of("planner"), problems, "planner.",
+                            required=need) if "planner" in data else {}
+    live = check_mapping(data.get("live"), LIVE, "live", data.loc_of("live"), problems, "live.", required=need)
+    server = check_mapping(data.get("server"), SERVER, "server", data.loc_of("server"), problems, "server.",
+                           required=need)
+    run = check_mapping(data.get("run"), RUN, "run", data.loc_of("run"), problems, "run.", required=need)
+    flags = dict(run_flags or {})
+    _apply_flags(run, flags, problems)
     team = _check_team(data.get("team"), data.loc_of("team"), problems, dict(overrides or {}), check_plugins) \
         if "team" in data else []
     world_path = Path()
@@ -370,7 +412,7 @@ def load_mission(name_or_path: str | os.PathLike, overrides: dict[str, str] | No
                       world_path=world_path, team=team, setting=planner.get("setting", ""), live=live,
                       server=server, run=run, tree=tree, files=files)
     if load_world and world_path.is_file():
-        _check_world(mission, data, wloc, problems)
+        _check_world(mission, data, wloc, problems, set(flags))
     problems.raise_if_any()
     return mission
 

@@ -151,6 +151,9 @@ CASES = [
     Case("include_etc", {"m.yaml": "include: [/etc/hostname]\n"}, "outside the folders"),
     Case("include_dotdot", {"m.yaml": "include: [../../../../../../../etc/os-release]\n"}, "outside the folders"),
     Case("include_cycle", {"m.yaml": "include: [b.yaml]\n", "b.yaml": "include: [m.yaml]\n"}, "include cycle"),
+    Case("include_syntax_error", {"m.yaml": f"name: corpus\ninclude: [{LIVE}, b.yaml]\n"
+                                            "server: {viewpoint: {standof: 1}}\n",
+                                  "b.yaml": "run: {tick_rate: 10\n"}, "'standof' -> 'standoff'"),
     Case("world_etc_passwd", {"m.yaml": mission("world: /etc/passwd\n")}, "outside the folders"),
     Case("world_missing", {"m.yaml": mission("world: nope.yaml\n")}, "world file not found"),
     Case("tree_etc", {"m.yaml": mission("tree: /etc/hostname\n")}, "outside the folders"),
@@ -178,6 +181,12 @@ CASES = [
     with_world(world({f"map: {APARTMENT_MAP}": "map: m.png.gz"}), "unknown map format", "world_map_format",
                **{"m.png.gz": b"\x1f\x8b"}),
     with_world(world(append="colour: red\n"), "unknown key", "world_unknown_key"),
+    with_world(world({"Living Room Rug:  {x: 4.6,": "Living Room Rug:  {x: .nan,",
+                      "Hall Open Floor:  {x: 26.5, y: 9.5,": "Hall Open Floor:  {x: 26.5, y: high,"}),
+               "targets.Hall Open Floor.y", "world_second_bad_target"),
+    with_world(world({"Living Room Rug:  {x: 4.6,": "Living Room Rug:  {x: .nan,",
+                      "a1:  {x: 5.0, y: 11.0, yaw_deg: 0}": "a1:  {x: 5.0, yaw_deg: 0}"}),
+               "initial_conditions[1].a1", "world_bad_target_and_start"),
     with_world(world({"{name: moved chair, box: {x: 7.8, y: 2.2, yaw_deg: 25, length: 0.5, width: 0.5}}":
                       "{name: flat, polygon: [[0, 0], [1, 1], [2, 2]]}"}), "no area", "world_flat_polygon"),
     with_world(world(append="map_crop: {x: [5, 1], y: [0, 9]}\n"), "map_crop.x", "world_crop_inverted"),

@@ -78,3 +78,54 @@ def test_a_world_outside_the_mission_folders_needs_allow_root(tmp_path, capsys):
     assert "m.yaml:3" in err and "outside the folders a mission may read" in err and "--allow-root" in err
     assert cli_main(["validate", str(mission), "--allow-root", str(worlds)]) == 0
     assert "OK" in capsys.readouterr().out
+
+
+def test_a_world_reports_every_problem_of_each_section(tmp_path):
+    """Two bad targets and a start pose in a wall: all three, each at its line and key, through the mission."""
+    world = (WORLD.replace("Living Room Rug:  {x: 4.6,", "Living Room Rug:  {x: .nan,")
+             .replace("Kitchen Island:   {x: 14.6, y: 1.35, yaw_deg: 0, difficulty: medium}",
+                      "Kitchen Island:   {x: 14.6, y: 1.35, yaw_deg: 0, difficulty: tricky}")
+             .replace("a1:  {x: 5.0, y: 11.0, yaw_deg: 0}", "a1:  {x: 0.0, y: 11.0, yaw_deg: 0}"))
+    (tmp_path / "world.yaml").write_text(world)
+    (tmp_path / "m.yaml").write_text(f"name: m\ninclude: [{MISSIONS / 'live.yaml'}]\nworld: world.yaml\n")
+    with pytest.raises(ValidationFailed) as e:
+        load_mission(tmp_path / "m.yaml")
+    got = [(Path(err.location.file).name, err.location.line, err.key) for err in e.value.errors]
+    assert got == [("world.yaml", _line(world, "Living Room Rug:"), "targets.Living Room Rug.x"),
+                   ("world.yaml", _line(world, "Kitchen Island:"), "targets.Kitchen Island.difficulty"),
+                   ("world.yaml", _line(world, "x: 0.0, y: 11.0"), "initial_conditions[1].a1")], got
+
+
+def test_a_broken_include_does_not_stop_the_other_checks(tmp_path):
+    """An included file with a YAML syntax error: its error, the mission's own problems and its world's; no
+    'missing' report for keys the broken file may hold."""
+    (tmp_path / "broken.yaml").write_text("run: {tick_rate: 10\n")
+    world = WORLD.replace("target_size: [0.55, 0.35]", "target_size: [0.55, nope]")
+    (tmp_path / "world.yaml").write_text(world)
+    mission = (f"name: m\ninclude: [{MISSIONS / 'live.yaml'}, broken.yaml, absent.yaml]\nworld: world.yaml\n"
+               "planner: {time_budget: 10}\nserver: {viewpoint: {standof: 1.2}}\n")
+    (tmp_path / "m.yaml").write_text(mission)
+    with pytest.raises(ValidationFailed) as e:
+        load_mission(tmp_path / "m.yaml")
+    got = {(Path(err.location.file).name, err.location.line, err.key) for err in e.value.errors}
+    assert got == {("broken.yaml", 2, None), ("m.yaml", 2, "absent.yaml"),
+                   ("m.yaml", _line(mission, "standof"), "server.viewpoint.standof"),
+                   ("m.yaml", _line(mission, "time_budget"), "planner.time_budget"),
+                   ("world.yaml", _line(world, "target_size"), "target_size")}, got
+    assert "YAML syntax error" in str(e.value) and "missing required" not in str(e.value)
+    # without an include, a missing key is reported
+    (tmp_path / "m.yaml").write_text("name: m\nworld: world.yaml\n")
+    with pytest.raises(ValidationFailed, match="'team': missing required"):
+        load_mission(tmp_path / "m.yaml")
+
+
+def test_flags_and_file_problems_in_one_pass_and_in_force(tmp_path, capsys):
+    path = tmp_path / "m.yaml"
+    path.write_text(f"name: m\ninclude: [{MISSIONS / 'live.yaml'}]\nserver: {{viewpoint: {{standof: 1.2}}}}\n")
+    with pytest.raises(ValidationFailed) as e:
+        load_mission(path, run_flags={"initial_condition": 7, "time_limit": -1.0})
+    got = {(Path(err.location.file).name, err.location.line, err.key) for err in e.value.errors}
+    assert got == {("m.yaml", 3, "server.viewpoint.standof"), ("command line", 0, "--initial-condition"),
+                   ("command line", 0, "--time-limit")}, got
+    m = load_mission("live", run_flags={"seed": 5, "initial_condition": 2, "targets": 4, "time_limit": 300.0})
+    assert (m.run["seed"], m.run["initial_condition"], m.run["targets"], m.time_limit(1e6)) == (5, 2, 4, 300.0)
