@@ -13,7 +13,7 @@ import sys
 import threading
 from pathlib import Path
 
-from .cli_args import INDEX, SECONDS, add_mission_arg, add_robot_arg, add_roots_arg, plugin_overrides
+from .cli_args import add_mission_arg, add_robot_arg, add_roots_arg, add_run_choice_args, plugin_overrides, run_choices
 from .errors import LiveBtError
 
 EXIT_OK, EXIT_FAILED, EXIT_INPUT, EXIT_INTERRUPTED = 0, 1, 2, 130
@@ -32,19 +32,18 @@ def _parser() -> argparse.ArgumentParser:
 
     r = sub.add_parser("run", help="run a mission to its end and write the run directory")
     mission_arg(r)
-    r.add_argument("--seed", type=INDEX, help="random seed (default: the mission's)")
-    r.add_argument("--initial-condition", type=INDEX, metavar="K", help="index of the world's initial conditions")
-    r.add_argument("--targets", type=INDEX, metavar="K", help="index of the world's target sets")
+    add_run_choice_args(r)
     r.add_argument("--out", metavar="DIR", help="run directory to write (default: runs/<mission>)")
-    r.add_argument("--time-limit", type=SECONDS, metavar="S", help="override the mission's time limit (s)")
     r.add_argument("--quiet", action="store_true", help="no status view, only the final summary")
 
     t = sub.add_parser("tree", help="print the mission's behavior tree and write a Graphviz dot file")
     mission_arg(t)
     t.add_argument("--dot", metavar="FILE", help="dot file to write (default: <mission>_tree.dot)")
 
-    v = sub.add_parser("validate", help="check a mission (and everything it names) without running it")
+    v = sub.add_parser("validate", help="check a mission (and everything it names) without running it; with "
+                                        "run's flags, checked as run checks them")
     mission_arg(v)
+    add_run_choice_args(v)
 
     s = sub.add_parser("schema", help="write the JSON Schema of mission files (for yaml-language-server)")
     s.add_argument("--out", metavar="FILE", help="file to write (default: stdout)")
@@ -66,13 +65,13 @@ def cmd_run(args) -> int:
     from .executive.status_view import StatusView
     from .mission.loader import load_mission
 
-    mission = load_mission(args.mission, overrides=plugin_overrides(args.robot), roots=tuple(args.allow_root))
+    mission = load_mission(args.mission, overrides=plugin_overrides(args.robot), roots=tuple(args.allow_root),
+                           run_flags=run_choices(args))
     out = Path(args.out) if args.out else Path("runs") / mission.name
     view = None if args.quiet else StatusView(sys.stdout)
     print(f"live-bt: running mission '{mission.name}' ({mission.description or mission.path})", flush=True)
     try:
-        result = run_mission(mission, seed=args.seed, initial_condition=args.initial_condition, targets=args.targets,
-                             out_dir=out, progress=view.update if view else None, time_limit=args.time_limit)
+        result = run_mission(mission, out_dir=out, progress=view.update if view else None)
     except KeyboardInterrupt:
         print(f"INTERRUPTED: the record so far is in {out}/ (result.json with \"complete\": false, events.jsonl)",
               file=sys.stderr)
@@ -111,12 +110,15 @@ def cmd_validate(args) -> int:
     from .executive.assembly import check_plugin_params
     from .mission.loader import load_mission
 
-    m = load_mission(args.mission, overrides=plugin_overrides(args.robot), roots=tuple(args.allow_root))
-    check_plugin_params(m)
+    m = load_mission(args.mission, overrides=plugin_overrides(args.robot), roots=tuple(args.allow_root),
+                     run_flags=run_choices(args))
+    check_plugin_params(m, m.run["initial_condition"])
     team = ", ".join(f"{r.name} ({r.plugin})" for r in m.team)
     live = "on" if m.live["enabled"] else "off"
+    run = m.run
     print(f"{m.path}: OK — mission '{m.name}': planner {m.setting}, LIVE {live}, team {team}, "
-          f"world {getattr(m.world, 'name', m.world_path)}")
+          f"world {getattr(m.world, 'name', m.world_path)}; run: seed {run['seed']}, initial condition "
+          f"{run['initial_condition']}, target set {run['targets']}, time limit {run['time_limit']}")
     return 0
 
 

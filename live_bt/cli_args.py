@@ -1,5 +1,6 @@
 """Command-line arguments shared by ``live-bt`` and its ROS 2 commands: the mission, ``--robot NAME=PLUGIN``,
-``--allow-root DIR`` and checked numbers (finite, in range: a flag is input like any file)."""
+``--allow-root DIR``, the run's choices (``--seed``, ``--initial-condition``, ``--targets``, ``--time-limit``)
+and checked numbers (finite, in range: a flag is input like any file)."""
 
 from __future__ import annotations
 
@@ -7,6 +8,7 @@ import argparse
 import math
 from collections.abc import Callable
 from pathlib import Path
+from typing import Any
 
 from .errors import LiveBtError
 from .fields import MAX_TIME_LIMIT
@@ -59,3 +61,19 @@ def number_in(low: float, high: float, integer: bool = False, low_open: bool = F
 
 SECONDS = number_in(0.0, MAX_TIME_LIMIT, low_open=True)
 INDEX = number_in(0, 2**31 - 1, integer=True)
+
+
+RUN_CHOICES = ("seed", "initial_condition", "targets", "time_limit")   # the run keys these flags set
+
+
+def add_run_choice_args(parser: argparse.ArgumentParser) -> None:
+    """The flags that override the mission's ``run`` section; ``run`` and ``validate`` take the same ones."""
+    parser.add_argument("--seed", type=INDEX, help="random seed (default: the mission's)")
+    parser.add_argument("--initial-condition", type=INDEX, metavar="K", help="index of the world's initial conditions")
+    parser.add_argument("--targets", type=INDEX, metavar="K", help="index of the world's target sets")
+    parser.add_argument("--time-limit", type=SECONDS, metavar="S", help="override the mission's time limit (s)")
+
+
+def run_choices(args: argparse.Namespace) -> dict[str, Any]:
+    """The run flags given, as ``run`` keys -> values (for ``load_mission(run_flags=...)``)."""
+    return {key: getattr(args, key) for key in RUN_CHOICES if getattr(args, key, None) is not None}

@@ -119,6 +119,33 @@ def test_a_broken_include_does_not_stop_the_other_checks(tmp_path):
         load_mission(tmp_path / "m.yaml")
 
 
+@pytest.mark.parametrize("flags, key, words", [
+    (["--initial-condition", "7"], "--initial-condition", "initial condition 7 does not exist: the world has 3"),
+    (["--targets", "9"], "--targets", "target set 9 does not exist: the world has 5"),
+])
+def test_validate_checks_run_flags_as_run_does(tmp_path, capsys, flags, key, words):
+    assert cli_main(["validate", "live", *flags]) == 2
+    validated = capsys.readouterr().err
+    assert f"command line: '{key}': " in validated and words in validated, validated
+    assert cli_main(["run", "live", "--quiet", "--out", str(tmp_path / "run"), *flags]) == 2
+    assert capsys.readouterr().err == validated
+    assert not (tmp_path / "run").exists(), "nothing was started"
+
+
+@pytest.mark.parametrize("flag, value", [("--seed", "-1"), ("--initial-condition", "x"), ("--targets", "1.5"),
+                                         ("--time-limit", "nan"), ("--time-limit", "0"), ("--robot", "a1")])
+def test_validate_refuses_a_bad_flag_with_runs_message(capsys, flag, value):
+    errors = []
+    for command in ("validate", "run"):
+        try:
+            status = cli_main([command, "live", flag, value])
+        except SystemExit as e:
+            status = e.code
+        assert status == 2
+        errors.append(capsys.readouterr().err.splitlines()[-1].replace(f"live-bt {command}", "live-bt"))
+    assert errors[0] == errors[1] and flag in errors[0] and "Traceback" not in errors[0], errors
+
+
 def test_flags_and_file_problems_in_one_pass_and_in_force(tmp_path, capsys):
     path = tmp_path / "m.yaml"
     path.write_text(f"name: m\ninclude: [{MISSIONS / 'live.yaml'}]\nserver: {{viewpoint: {{standof: 1.2}}}}\n")
@@ -129,3 +156,5 @@ def test_flags_and_file_problems_in_one_pass_and_in_force(tmp_path, capsys):
                    ("command line", 0, "--time-limit")}, got
     m = load_mission("live", run_flags={"seed": 5, "initial_condition": 2, "targets": 4, "time_limit": 300.0})
     assert (m.run["seed"], m.run["initial_condition"], m.run["targets"], m.time_limit(1e6)) == (5, 2, 4, 300.0)
+    assert cli_main(["validate", "live", "--seed", "5", "--initial-condition", "2", "--time-limit", "300"]) == 0
+    assert "run: seed 5, initial condition 2, target set 0, time limit 300.0" in capsys.readouterr().out
