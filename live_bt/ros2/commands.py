@@ -23,7 +23,7 @@ import sys
 import time
 from collections import Counter
 
-from ..cli_args import add_mission_arg, add_robot_arg, plugin_overrides
+from ..cli_args import add_mission_arg, add_robot_arg, add_run_choice_args, plugin_overrides
 from ..clock import SimClock, WallClock
 from ..coverage import makespan_of
 from ..errors import LiveBtError
@@ -54,10 +54,7 @@ from .team_auth import TOKEN_ENV, TOKEN_FILE_ENV, load_token
 
 def _common(p: argparse.ArgumentParser) -> None:
     add_mission_arg(p)
-    p.add_argument("--seed", type=int, help="random seed (default: the mission's)")
-    p.add_argument("--initial-condition", type=int, metavar="K", help="index of the world's initial conditions")
-    p.add_argument("--targets", type=int, metavar="K", help="index of the world's target sets")
-    p.add_argument("--time-limit", type=float, metavar="S", help="override the mission's time limit (s)")
+    add_run_choice_args(p)
     p.add_argument("--clock", choices=("auto", "ros", "wall"), default="auto",
                    help="mission time: /clock from sim-ros (ros), wall time, or auto (ros if run.clock is sim)")
     p.add_argument("--wait", type=float, default=120.0, metavar="S",

@@ -35,3 +35,11 @@ def test_help_names_every_option(capsys):
     out = capsys.readouterr().out
     for opt in ("--name", "--clock", "--initial-condition", "--targets", "--time-limit", "--wait"):
         assert opt in out
+
+
+@pytest.mark.parametrize("flag, value", [("--time-limit", "nan"), ("--time-limit", "-1"), ("--seed", "-3"),
+                                         ("--initial-condition", "x")])
+def test_the_ros_commands_check_run_flags_as_run_does(flag, value, capsys):
+    with pytest.raises(SystemExit) as exc:
+        main(["server", "live_short", flag, value])
+    assert exc.value.code == 2 and f"argument {flag}" in capsys.readouterr().err
