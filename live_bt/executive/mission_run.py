@@ -3,7 +3,8 @@
 ``run_mission`` ticks every robot's behavior tree on the mission clock until every target is found,
 the team has finished or failed, or the time limit passes, then writes the run directory (result.json,
 plots, bag) through live_bt.results.writer and returns the result record. While it runs, the directory
-holds events.jsonl and a result.json marked ``"complete": false`` (live_bt.results.run_dir); an interrupt
+holds events.jsonl, a result.json marked ``"complete": false`` (live_bt.results.run_dir) and the bag so far
+(live_bt.results.bag_writer.BagStream); an interrupt
 (Ctrl-C, SIGTERM) ends the run as ``interrupted`` with its record written, then propagates.
 """
 
@@ -22,7 +23,7 @@ from ..mission.loader import Mission
 from ..results.result_record import build_result
 from ..results.run_dir import EVENTS_FILE, RunRecord, prepare_run_dir
 from ..results.run_log import RunLog
-from ..results.writer import RESULT_FILE, write_run
+from ..results.writer import BAG_DIR, RESULT_FILE, write_run
 from ..robot import FailureReason
 from .assembly import (
     RunChoice,
@@ -75,6 +76,7 @@ class MissionRun:
         self._found_before = 0
         self._announced: set[str] = set()
         self.record: RunRecord | None = None      # the run directory fed as the run goes, when there is one
+        self.bag: Any = None                      # its bag_writer.BagStream, when the run writes a bag
 
     def step(self) -> str | None:
         """One tick of the whole team; returns why the mission ended, or None while it goes on."""
@@ -144,6 +146,8 @@ class MissionRun:
                     break
                 if self.record is not None and self.record.due():
                     self.record.partial(self.result(), RESULT_FILE)
+                if self.bag is not None and self.bag.due():
+                    self.bag.flush()
         except KeyboardInterrupt:
             self._finish(INTERRUPTED)
             raise
@@ -196,6 +200,10 @@ def run_mission(mission: Mission | str | os.PathLike, seed: int | None = None, i
     run = prepare_run(mission, seed, initial_condition, targets, overrides, time_limit)
     if out is not None:
         run.record = RunRecord(out)
+        if bag:
+            from ..results.bag_writer import BagStream  # rosbags: 0.1-0.3 s to import, runs without a bag skip it
+
+            run.bag = BagStream(out / BAG_DIR, run.log)
     try:
         try:
             run.run(progress)
@@ -212,14 +220,16 @@ def run_mission(mission: Mission | str | os.PathLike, seed: int | None = None, i
     if out is not None:
         result["complete"] = True
         path = write_run(out, run.log, result, world=run.world, plots=plots, bag=bag,
-                         extra_files={"events": EVENTS_FILE})
+                         extra_files={"events": EVENTS_FILE}, bag_stream=run.bag)
         result["out_dir"] = str(path)
     return result
 
 
 def _write_interrupted(run: MissionRun, out: Path, wall0: float) -> None:
     """The record of an interrupted run: result.json with end_reason ``interrupted`` and ``"complete": false``
-    (no COMPLETE mark, so a bench resume runs it again)."""
+    (no COMPLETE mark, so a bench resume runs it again), and the bag as recorded up to the interrupt."""
+    if run.bag is not None:
+        run.bag.flush()
     result = run.result()
     result["wall_time"] = round(time.perf_counter() - wall0, 3)
     if run.record is not None:

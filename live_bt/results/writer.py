@@ -22,9 +22,10 @@ BAG_DIR = "bag"
 
 
 def write_run(out_dir: str | os.PathLike, run_log: RunLog, result: dict, world: Any = None, plots: bool = True,
-              bag: bool = True, extra_files: dict[str, str] | None = None) -> Path:
+              bag: bool = True, extra_files: dict[str, str] | None = None, bag_stream: Any = None) -> Path:
     """Write the run directory and mark it complete; returns its path. ``world`` defaults to the log's;
-    ``extra_files`` (role -> name) lists files already written into it (the events stream)."""
+    ``extra_files`` (role -> name) lists files already written into it (the events stream); ``bag_stream``
+    (a bag_writer.BagStream) is the bag written as the run went, finished here instead of built anew."""
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     clear_complete(out)
@@ -38,7 +39,7 @@ def write_run(out_dir: str | os.PathLike, run_log: RunLog, result: dict, world: 
         plot_entropy(out / ENTROPY_PNG, run_log, result)
         files.update(trajectory=TRAJECTORY_PNG, entropy=ENTROPY_PNG)
     if bag:
-        write_bag_atomically(out / BAG_DIR, run_log)
+        write_bag_atomically(out / BAG_DIR, run_log, bag_stream)
         files["bag"] = BAG_DIR
     result = dict(result)
     result.setdefault("files", files)
@@ -47,13 +48,15 @@ def write_run(out_dir: str | os.PathLike, run_log: RunLog, result: dict, world: 
     return out
 
 
-def write_bag_atomically(bag_dir: Path, run_log: RunLog) -> Path:
-    """Build the bag in a temporary sibling directory, then swap it into place."""
+def write_bag_atomically(bag_dir: Path, run_log: RunLog, bag_stream: Any = None) -> Path:
+    """Build the bag (from ``run_log``, or by finishing ``bag_stream``) in a temporary sibling directory, then swap
+    it into place."""
     from .bag_writer import write_bag  # rosbags: 0.1-0.3 s to import, runs without a bag skip it
 
     tmp_parent = Path(tempfile.mkdtemp(prefix=f".{bag_dir.name}.", dir=bag_dir.parent))
     try:
-        built = write_bag(tmp_parent / bag_dir.name, run_log)
+        build = tmp_parent / bag_dir.name
+        built = write_bag(build, run_log) if bag_stream is None else bag_stream.finish(build)
         for f in built.iterdir():
             with open(f, "rb") as fh:
                 os.fsync(fh.fileno())

@@ -1,0 +1,131 @@
+"""A rosbag2 bag that stays readable while it grows: finished MCAP files, one per flush, and a metadata.yaml
+listing them.
+
+Each ``write(messages)`` builds one complete MCAP file (zstd chunks, index, footer) beside the bag, renames it
+into the bag directory, then rewrites metadata.yaml atomically. Whatever stops the process, the bag holds
+every segment finished so far and a metadata.yaml naming only those, which the rosbags reader, ``ros2 bag``
+and the ``mcap`` package read as they are. Connections (message definitions, type hashes, QoS) are built
+once per topic and reused by every segment, so a segment costs little more than its messages.
+"""
+
+from __future__ import annotations
+
+import os
+import shutil
+from io import StringIO
+from pathlib import Path
+
+import yaml
+from rosbags.interfaces import Connection, ConnectionExtRosbag2, MessageDefinition, MessageDefinitionFormat
+from rosbags.rosbag2 import CompressionMode
+from rosbags.rosbag2.metadata import dump_qos_v9
+from rosbags.rosbag2.storage_mcap import McapWriter
+from ruamel.yaml import YAML
+
+from .atomic import _fsync_dir, write_text
+from .bag_messages import LATCHED_QOS, typestore
+from .bag_topics import BagMessage, latched
+
+VERSION = 9
+_IDL = "=" * 80 + "\nIDL: "
+_DUMPER = getattr(yaml, "CSafeDumper", yaml.SafeDumper)
+
+
+def _qos_text(profiles: list) -> str:
+    """The QoS profiles as rosbags' Writer stores them in an MCAP channel (its YAML, so readers compare equal)."""
+    stream = StringIO()
+    dumper = YAML(typ="safe")
+    dumper.default_flow_style = False
+    dumper.dump(dump_qos_v9(profiles), stream)
+    return stream.getvalue().strip()
+
+
+class SegmentedBag:
+    """The growing bag at ``bag_dir`` (created empty; an existing one is replaced)."""
+
+    def __init__(self, bag_dir: str | os.PathLike):
+        self.dir = Path(bag_dir)
+        self.stage = self.dir.parent / f".{self.dir.name}.segment"     # run_dir.remove_stale_temps clears it
+        for stale in (self.dir, self.stage):
+            if stale.exists():
+                shutil.rmtree(stale)
+        self.dir.mkdir(parents=True)
+        self.connections: dict[str, Connection] = {}
+        self.counts: dict[str, int] = {}
+        self.files: list[dict] = []
+        self._qos: dict[bool, str] = {}
+
+    def _connection(self, topic: str, msgtype: str) -> Connection:
+        conn = self.connections.get(topic)
+        if conn is None:
+            ts = typestore()
+            msgdef, _ = ts.generate_msgdef(msgtype, ros_version=2)
+            fmt = MessageDefinitionFormat.IDL if msgdef.startswith(_IDL) else MessageDefinitionFormat.MSG
+            profiles = [LATCHED_QOS] if latched(topic) else []
+            conn = self.connections[topic] = Connection(
+                id=len(self.connections) + 1, topic=topic, msgtype=msgtype, msgdef=MessageDefinition(fmt, msgdef),
+                digest=ts.hash_rihs01(msgtype), msgcount=0,
+                ext=ConnectionExtRosbag2(serialization_format="cdr", offered_qos_profiles=profiles), owner=None)
+            self.counts[topic] = 0
+        return conn
+
+    def write(self, messages: list[BagMessage]) -> Path | None:
+        """Add one segment holding ``messages`` (in the order given); None when there are none."""
+        if not messages:
+            return None
+        name = f"{self.dir.name}_{len(self.files)}"
+        (self.stage / name).mkdir(parents=True, exist_ok=True)
+        storage = McapWriter(self.stage / name, CompressionMode.STORAGE)
+        types: set[str] = set()
+        topics: set[str] = set()
+        for msg in messages:
+            conn = self._connection(msg.topic, msg.msgtype)
+            if msg.topic not in topics:
+                if msg.msgtype not in types:
+                    types.add(msg.msgtype)
+                    storage.add_msgtype(conn)
+                topics.add(msg.topic)
+                latch = latched(msg.topic)
+                if latch not in self._qos:
+                    self._qos[latch] = _qos_text(list(conn.ext.offered_qos_profiles))
+                storage.add_connection(conn, self._qos[latch])
+            storage.write(conn, msg.stamp, msg.data)
+            self.counts[msg.topic] += 1
+        start = min(msg.stamp for msg in messages)
+        end = max(msg.stamp for msg in messages)
+        info = {"path": f"{name}.mcap", "starting_time": {"nanoseconds_since_epoch": start},
+                "duration": {"nanoseconds": end - start}, "message_count": len(messages)}
+        storage.close(VERSION, yaml.dump(info, Dumper=_DUMPER, sort_keys=False))
+        built = storage.path
+        with open(built, "rb") as fh:
+            os.fsync(fh.fileno())
+        final = self.dir / built.name
+        os.replace(built, final)
+        _fsync_dir(self.dir)
+        shutil.rmtree(self.stage / name, ignore_errors=True)
+        self.files.append(info)
+        write_text(self.dir / "metadata.yaml", yaml.dump(self.metadata(), Dumper=_DUMPER, sort_keys=False))
+        return final
+
+    def metadata(self) -> dict:
+        """metadata.yaml of the segments written so far (rosbag2 version 9, as rosbags' Writer writes it)."""
+        start = min((f["starting_time"]["nanoseconds_since_epoch"] for f in self.files), default=0)
+        end = max((f["starting_time"]["nanoseconds_since_epoch"] + f["duration"]["nanoseconds"] for f in self.files),
+                  default=0)
+        return {"rosbag2_bagfile_information": {
+            "version": VERSION, "storage_identifier": "mcap",
+            "relative_file_paths": [f["path"] for f in self.files],
+            "duration": {"nanoseconds": end - start}, "starting_time": {"nanoseconds_since_epoch": start},
+            "message_count": sum(f["message_count"] for f in self.files),
+            "topics_with_message_count": [
+                {"topic_metadata": {"name": c.topic, "type": c.msgtype, "serialization_format": "cdr",
+                                    "offered_qos_profiles": dump_qos_v9(list(c.ext.offered_qos_profiles)),
+                                    "type_description_hash": c.digest},
+                 "message_count": self.counts[c.topic]}
+                for c in self.connections.values()],
+            "compression_format": "", "compression_mode": "", "files": list(self.files),
+            "custom_data": None, "ros_distro": "rosbags"}}
+
+    def close(self) -> None:
+        """Remove the staging folder (the segments stay)."""
+        shutil.rmtree(self.stage, ignore_errors=True)
