@@ -199,11 +199,11 @@ def run_mission(mission: Mission | str | os.PathLike, seed: int | None = None, i
     out = prepare_run_dir(out_dir, bag=bag) if out_dir is not None else None
     run = prepare_run(mission, seed, initial_condition, targets, overrides, time_limit)
     if out is not None:
-        run.record = RunRecord(out)
         if bag:
             from ..results.bag_writer import BagStream  # rosbags: 0.1-0.3 s to import, runs without a bag skip it
 
             run.bag = BagStream(out / BAG_DIR, run.log)
+        run.record = RunRecord(out)
     try:
         try:
             run.run(progress)
@@ -228,12 +228,12 @@ def run_mission(mission: Mission | str | os.PathLike, seed: int | None = None, i
 def _write_interrupted(run: MissionRun, out: Path, wall0: float) -> None:
     """The record of an interrupted run: result.json with end_reason ``interrupted`` and ``"complete": false``
     (no COMPLETE mark, so a bench resume runs it again), and the bag as recorded up to the interrupt."""
-    if run.bag is not None:
-        run.bag.flush()
     result = run.result()
     result["wall_time"] = round(time.perf_counter() - wall0, 3)
     if run.record is not None:
         run.record.partial(result, RESULT_FILE)
+    if run.bag is not None:
+        run.bag.flush()
 
 
 __all__ = ["MissionRun", "prepare_run", "run_mission", "experiment_setting"]

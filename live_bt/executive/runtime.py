@@ -84,6 +84,7 @@ class RobotRuntime:
             self.log.detection(det)
         self.server.observe(self.name, est, fovs, regions, detections)
         self.log.pose(self.name, now, pose, self.truth_pose())
+        self.log.fovs(self.name, now, fovs)
         self._offer_priority(now, pose)
 
     def teammates(self) -> np.ndarray:
@@ -137,6 +138,8 @@ class RobotRuntime:
             self.finished = False               # the server reallocated work to this robot: run the tree again
             self.ctx.event("new plan from the server: resuming")
         self.tree.tick_once()
+        tip = self.tree.tip()
+        self.log.active_node(self.name, now, tip.name if tip is not None else "")
         if self.tree.status in (Status.SUCCESS, Status.FAILURE):
             self.finished = True
             self.finished_version = self.server.plan_version(self.name)

@@ -13,7 +13,7 @@ from ..geometry import Pose2D
 FRAME = "map"
 _TS = None
 
-LATCHED = ("/map", "/tf_static", "/search_map", "/inspection_regions")   # and every /<robot>/global_plan
+LATCHED = ("/map", "/tf_static", "/search_map", "/inspection_regions")   # and every /<robot>/global_plan, active_node
 REGION_NS = "regions"
 MARKER_ADD, MARKER_DELETE = 0, 2
 STATE_COLORS = {"open": (1.0, 0.6, 0.0), "claimed": (0.9, 0.1, 0.6), "inspected": (0.2, 0.7, 0.2),
@@ -111,6 +111,15 @@ class RosMessages:
             uv_coordinates=[], text=text, mesh_resource="",
             mesh_file=T["visualization_msgs/msg/MeshFile"](filename="", data=np.zeros(0, np.uint8)),
             mesh_use_embedded_materials=False)
+
+    def polygon_stamped(self, t: float, polygon):
+        T = self.T
+        points = [T["geometry_msgs/msg/Point32"](x=float(x), y=float(y), z=0.0) for x, y in polygon]
+        return T["geometry_msgs/msg/PolygonStamped"](header=self.header(t),
+                                                     polygon=T["geometry_msgs/msg/Polygon"](points=points))
+
+    def string(self, text: str):
+        return self.T["std_msgs/msg/String"](data=str(text))
 
     def marker_array(self, markers):
         return self.T["visualization_msgs/msg/MarkerArray"](markers=markers)

@@ -74,7 +74,8 @@ class SegmentedBag:
         if not messages:
             return None
         name = f"{self.dir.name}_{len(self.files)}"
-        (self.stage / name).mkdir(parents=True, exist_ok=True)
+        shutil.rmtree(self.stage / name, ignore_errors=True)        # what a write cut short by an interrupt left
+        (self.stage / name).mkdir(parents=True)
         storage = McapWriter(self.stage / name, CompressionMode.STORAGE)
         types: set[str] = set()
         topics: set[str] = set()

@@ -3,7 +3,8 @@
 ``BagTopics(log).take()`` returns the messages for what the log recorded since the previous call, so the
 same translation serves the bag written at the end and the bag written as the run goes. Each message
 carries a sort key that orders the whole bag as one pass over the finished log would: by stamp, then
-robot topics (in the log's robot order: pose and /tf per sample, scans, plans, priority waypoints),
+robot topics (in the log's robot order: pose and /tf per sample, scans, plans, priority waypoints, FoVs,
+active tree nodes),
 /tf_static, /clock, /map, /search_map, /inspection_regions, /detections, /entropy. /tf_static is taken
 again when a robot joins the log (the last one stands); /map once the search map's resolution is known.
 """
@@ -22,6 +23,7 @@ from .run_log import MapSnapshot, RunLog
 
 STATIC_KEY = (0, 1)            # /tf_static: one message, stamp 0
 MAP_KEY = (0, 3)               # /map: one message, stamp 0
+DETECTION_NS = "detections"
 
 
 @dataclass(frozen=True)
@@ -40,7 +42,7 @@ class BagMessage:
 
 def latched(topic: str) -> bool:
     """Whether ``topic`` is recorded as reliable + transient local (replayed to late joiners)."""
-    return topic in LATCHED or topic.endswith("/global_plan")
+    return topic in LATCHED or topic.endswith(("/global_plan", "/active_node"))
 
 
 def ns_of(t: float) -> int:
@@ -108,6 +110,12 @@ class BagTopics:
                 x, y, yaw = pw["pose"]
                 add((ns_of(pw["t"]), 0, ri, 3, j), f"/{robot}/priority_waypoint", "visualization_msgs/msg/Marker",
                     m.marker(pw["t"], "priority_waypoint", j, 0, x, y, (1.0, 0.0, 1.0), 0.5, pw["region_id"], yaw=yaw))
+            for j, (t, fovs) in self._new("fovs", tr.fovs, robot):
+                for k, fov in enumerate(fovs):
+                    add((ns_of(t), 0, ri, 4, j, k), f"/{robot}/{fov.kind}_fov", "geometry_msgs/msg/PolygonStamped",
+                        m.polygon_stamped(t, fov.polygon))
+            for j, (t, node) in self._new("nodes", tr.nodes, robot):
+                add((ns_of(t), 0, ri, 5, j), f"/{robot}/active_node", "std_msgs/msg/String", m.string(node))
         robots = tuple(log.robots)
         if robots and robots != self._static_robots:
             self._static_robots = robots
@@ -128,8 +136,10 @@ class BagTopics:
             add((ns_of(snap.t), 5, j), "/inspection_regions", "visualization_msgs/msg/MarkerArray",
                 m.marker_array(self._region_markers(snap)))
         for j, d in self._new("detections", log.detections):
-            mk = m.marker(d.stamp, d.target, j, 9, d.x, d.y, (0.1, 0.3, 1.0), 0.4, f"{d.target} by {d.robot}")
-            add((ns_of(d.stamp), 6, j), "/detections", "visualization_msgs/msg/MarkerArray", m.marker_array([mk]))
+            label = m.marker(d.stamp, d.target, j, 9, d.x, d.y, (0.1, 0.3, 1.0), 0.4, f"{d.target} by {d.robot}")
+            body = m.marker(d.stamp, DETECTION_NS, j, 3, d.x, d.y, (0.1, 0.3, 1.0), 0.35)
+            add((ns_of(d.stamp), 6, j), "/detections", "visualization_msgs/msg/MarkerArray",
+                m.marker_array([label, body]))
         for j, (t, h) in self._new("entropies", log.entropies):
             add((ns_of(t), 7, j), "/entropy", "std_msgs/msg/Float64", m.float64(h))
         return out

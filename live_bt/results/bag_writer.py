@@ -7,10 +7,13 @@ visualization_msgs/Marker (ARROW at the viewpoint, ``text`` = region id), ``/sea
 (the static occupancy of the world) nav_msgs/OccupancyGrid, ``/inspection_regions``
 visualization_msgs/MarkerArray (one SPHERE per region, ``ns`` = "regions", a stable ``id`` per region,
 ``text`` = "<id> <state>", a DELETE when the region is gone), ``/detections`` visualization_msgs/MarkerArray
-(one TEXT_VIEW_FACING marker per detection at the estimated target position, ``ns`` = target id,
-``text`` = "<target> by <robot>", stamped at the detection time), ``/entropy`` std_msgs/Float64, and
-for RViz and Foxglove to place everything: ``/tf`` (map -> <robot>/odom -> <robot>/base_link from the
-estimate, the odometry frame held at map; map -> <robot>/base_link_true from the simulator's truth),
+(per detection, stamped at its time: a TEXT_VIEW_FACING label "<target> by <robot>" in ``ns`` = target id
+and a CYLINDER in ``ns`` "detections", both at the estimated target position), ``/<robot>/lidar_fov`` and
+``/<robot>/camera_fov`` geometry_msgs/PolygonStamped (the footprints each localization step sent to the
+server), ``/<robot>/active_node`` std_msgs/String (the running tree node, when it changes, latched),
+``/entropy`` std_msgs/Float64, and for RViz and Foxglove to place everything: ``/tf`` (map -> <robot>/odom
+-> <robot>/base_link from the estimate, the odometry frame held at map; map -> <robot>/base_link_true from the
+simulator's truth),
 ``/tf_static`` (<robot>/base_link -> <robot>/laser and <robot>/camera) and ``/clock``. Latched topics
 are recorded with their QoS (reliable, transient local), so a player replays them to late joiners.
 Standard tools (ros2 bag, Foxglove) open it without our code. Written with the ``rosbags`` library,

@@ -13,6 +13,7 @@ from typing import Any
 import numpy as np
 
 from ..detection import Detection
+from ..fov import FoV
 from ..geometry import Pose2D
 from ..scan import LaserScan
 
@@ -47,6 +48,8 @@ class RobotTrack:
     plans: list[tuple[float, Any]] = field(default_factory=list)
     priority_waypoints: list[dict] = field(default_factory=list)
     statuses: list[dict] = field(default_factory=list)
+    fovs: list[tuple[float, list[FoV]]] = field(default_factory=list)
+    nodes: list[tuple[float, str]] = field(default_factory=list)        # (t, active tree node) when it changes
     _last_scan_t: float = -math.inf
 
 
@@ -136,6 +139,16 @@ class RunLog:
         p = _as_pose(pose)
         self.track(robot).priority_waypoints.append({"t": float(t), "region_id": str(region_id),
                                                      "pose": [p.x, p.y, p.yaw]})
+
+    def fovs(self, robot: str, t: float, fovs: list[FoV]) -> None:
+        """The sensor footprints the robot's localization step sent to the server (map frame)."""
+        self.track(robot).fovs.append((float(t), list(fovs)))
+
+    def active_node(self, robot: str, t: float, name: str) -> None:
+        """The robot's running tree node, kept when it differs from the last one recorded."""
+        nodes = self.track(robot).nodes
+        if not nodes or nodes[-1][1] != name:
+            nodes.append((float(t), str(name)))
 
     def robot_status(self, robot: str, t: float, status: str, reason: Any = None) -> None:
         self.track(robot).statuses.append({"t": float(t), "status": str(status),

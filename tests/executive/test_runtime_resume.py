@@ -3,6 +3,7 @@
 from py_trees.common import Status
 
 from live_bt.executive.runtime import RobotRuntime
+from live_bt.results.run_log import RunLog
 
 
 class _Tree:
@@ -43,14 +44,9 @@ class _Plugin:
         self.stops += 1
 
 
-class _Log:
-    def robot_status(self, *args):
-        pass
-
-
 def _runtime():
     server, tree = _Server(), _Tree()
-    rt = RobotRuntime("a1", _Plugin(), _Ctx(), tree, server, _Log())
+    rt = RobotRuntime("a1", _Plugin(), _Ctx(), tree, server, RunLog())
     return rt, server, tree
 
 

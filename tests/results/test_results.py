@@ -242,7 +242,7 @@ def test_bag_read_back_with_an_independent_reader(tmp_path):
     schema, _, raw = topics["/detections"][0]
     assert schema == "visualization_msgs/msg/MarkerArray"
     c = Cdr(raw)
-    assert c.u32() == 1
+    assert c.u32() == 2                                 # the label first, then the cylinder
     stamp, frame = c.header()
     ns, mid, mtype, action = c.string(), c.i32(), c.i32(), c.i32()
     px, py = c.pose()[:2]

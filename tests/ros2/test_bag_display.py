@@ -2,7 +2,8 @@
 
 The tf tree must connect every scan's frame to ``map`` at the scan's stamp (dynamic transforms at or
 before it, static ones from /tf_static); latched topics carry their QoS in metadata.yaml; region
-markers keep one id per region and are deleted when the region is gone.
+markers keep one id per region and are deleted when the region is gone; FoV polygons, detections and
+each robot's active tree node are there with the values recorded.
 """
 
 from __future__ import annotations
@@ -15,6 +16,8 @@ import pytest
 import yaml
 from mcap.reader import make_reader
 
+from live_bt.detection import Detection
+from live_bt.fov import camera_triangle, lidar_rectangle
 from live_bt.geometry import Pose2D
 from live_bt.results.run_log import RunLog
 from live_bt.results.writer import write_run
@@ -90,6 +93,9 @@ def bag(tmp_path_factory):
             truth = Pose2D(1 + 0.1 * i, y, 0.2)
             log.pose(robot, t, Pose2D(truth.x + 0.05, truth.y, 0.21), truth)
             log.scan(robot, t, LaserScan(a_min, inc, 0.05, 20.0, np.full(91, 2.0), stamp=t))
+            log.fovs(robot, t, [lidar_rectangle(truth, 1.0, 2.0), camera_triangle(truth, math.radians(60), 3.0)])
+            log.active_node(robot, t, "FollowCoverage" if i < 20 else "InspectRegion")
+    log.detection(Detection("suitcase_1", 4.0, 2.5, 2.0, "hsr"))
     log.search_map(0.0, np.full((40, 60), -1, np.int8), 0.1, Pose2D(0, 0, 0))
     log.regions(1.0, [{"id": "R1", "x": 5.0, "y": 3.0, "state": "open"}, {"id": "R2", "x": 2.0, "y": 2.0,
                                                                            "state": "open"}])
@@ -174,3 +180,37 @@ def test_region_markers_keep_their_ids_and_are_deleted_when_gone(bag):
     first, second = (_markers(raw) for _, _, raw in topics["/inspection_regions"])
     assert first == [("regions", 0, 0, "R1 open"), ("regions", 1, 0, "R2 open")]
     assert second == [("regions", 1, 0, "R2 claimed"), ("regions", 0, 2, "")], "R2 keeps its id; R1 is DELETEd"
+
+
+def _polygon(raw: bytes) -> tuple[float, str, list[tuple[float, float]]]:
+    c = Cdr(raw)
+    stamp, frame = c.header()
+    return stamp, frame, [(c.take("f", 4), c.take("f", 4), c.take("f", 4))[:2] for _ in range(c.take("I", 4))]
+
+
+def test_fov_polygons_follow_the_robot_in_the_map_frame(bag):
+    topics = _read(bag)
+    lidar = [_polygon(raw) for _, _, raw in topics["/a1/lidar_fov"]]
+    camera = [_polygon(raw) for _, _, raw in topics["/hsr/camera_fov"]]
+    assert len(lidar) == len(camera) == 30
+    stamp, frame, pts = camera[10]
+    assert frame == "map" and stamp == pytest.approx(1.0)
+    expected = camera_triangle(Pose2D(2.0, 3.0, 0.2), math.radians(60), 3.0).polygon
+    assert np.allclose(pts, expected, atol=1e-5)
+    assert len(lidar[0][2]) == 4
+    assert {name for name, *_ in topics["/a1/lidar_fov"]} == {"geometry_msgs/msg/PolygonStamped"}
+
+
+def test_active_node_is_a_latched_string_per_robot_when_it_changes(bag):
+    topics = _read(bag)
+    nodes = [(t * 1e-9, Cdr(raw).string()) for _, t, raw in topics["/a1/active_node"]]
+    assert nodes == [(0.0, "FollowCoverage"), (pytest.approx(2.0), "InspectRegion")]
+    meta = yaml.safe_load((bag / "metadata.yaml").read_text())["rosbag2_bagfile_information"]
+    qos = {t["topic_metadata"]["name"]: t["topic_metadata"]["offered_qos_profiles"]
+           for t in meta["topics_with_message_count"]}
+    assert "transient_local" in yaml.safe_dump(qos["/hsr/active_node"])
+
+
+def test_detections_are_a_label_and_a_cylinder_at_the_target(bag):
+    (raw,) = [raw for _, _, raw in _read(bag)["/detections"]]
+    assert _markers(raw) == [("suitcase_1", 0, 0, "suitcase_1 by hsr"), ("detections", 0, 0, "")]
