@@ -78,7 +78,7 @@ def map_view(ax, topics, at):
             ok = np.isfinite(rng) & (rng < scan.range_max)
             ax.scatter(px + rng[ok] * np.cos(ang[ok]), py + rng[ok] * np.sin(ang[ok]), s=1.5, color=c)
         ax.arrow(px, py, 0.8 * math.cos(th), 0.8 * math.sin(th), width=0.12, color=c)
-        ax.annotate(r, (px, py), color="w", fontsize=8, xytext=(6, 6), textcoords="offset points")
+        ax.annotate(r, (px, py), color="k", fontsize=8, xytext=(6, 6), textcoords="offset points")
         for _, mk in topics.get(f"/{r}/priority_waypoint", []):
             p = mk.pose
             ax.arrow(p.position.x, p.position.y, 0.5 * math.cos(yaw(p.orientation)),
@@ -98,7 +98,7 @@ def map_view(ax, topics, at):
                 elif mk.text:
                     labels[mk.ns] = (mk.text, mk.pose.position.x, mk.pose.position.y)
     for text, x, y in labels.values():
-        ax.annotate(text, (x, y), color="w", fontsize=7, xytext=(6, -10), textcoords="offset points")
+        ax.annotate(text, (x, y), color="k", fontsize=7, xytext=(6, -10), textcoords="offset points")
     ax.set_aspect("equal")
     ax.set_xticks([])
     ax.set_yticks([])

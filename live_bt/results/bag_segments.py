@@ -88,7 +88,7 @@ class SegmentedBag:
                 topics.add(msg.topic)
                 latch = latched(msg.topic)
                 if latch not in self._qos:
-                    self._qos[latch] = _qos_text(list(conn.ext.offered_qos_profiles))
+                    self._qos[latch] = _qos_text([LATCHED_QOS] if latch else [])
                 storage.add_connection(conn, self._qos[latch])
             storage.write(conn, msg.stamp, msg.data)
             self.counts[msg.topic] += 1
@@ -120,7 +120,7 @@ class SegmentedBag:
             "message_count": sum(f["message_count"] for f in self.files),
             "topics_with_message_count": [
                 {"topic_metadata": {"name": c.topic, "type": c.msgtype, "serialization_format": "cdr",
-                                    "offered_qos_profiles": dump_qos_v9(list(c.ext.offered_qos_profiles)),
+                                    "offered_qos_profiles": dump_qos_v9([LATCHED_QOS] if latched(c.topic) else []),
                                     "type_description_hash": c.digest},
                  "message_count": self.counts[c.topic]}
                 for c in self.connections.values()],

@@ -41,7 +41,7 @@ from .run_log import RunLog
 SEGMENT_PERIOD = 2.0           # s of wall time between two segments of a bag written as the run goes
 
 
-def write_messages(bag_dir: str | Path, messages: list[BagMessage], compress: bool = True) -> Path:
+def write_messages(bag_dir: str | os.PathLike, messages: list[BagMessage], compress: bool = True) -> Path:
     """Write ``messages`` (sorted by key here) as a one-file rosbag2 (MCAP) directory at ``bag_dir`` (replaced if
     it exists); connections in the order their topics first appear.
 
@@ -69,7 +69,7 @@ def write_messages(bag_dir: str | Path, messages: list[BagMessage], compress: bo
     return bag_dir
 
 
-def write_bag(bag_dir: str | Path, log: RunLog, compress: bool = True) -> Path:
+def write_bag(bag_dir: str | os.PathLike, log: RunLog, compress: bool = True) -> Path:
     """Write the finished ``log`` as a rosbag2 (MCAP) directory at ``bag_dir`` (replaced if it exists)."""
     return write_messages(bag_dir, BagTopics(log).take(final=True), compress)
 

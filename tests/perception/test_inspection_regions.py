@@ -430,7 +430,7 @@ def _runtime(robot, team_poses=None, name="a"):
 
     from live_bt.executive.runtime import RobotRuntime
 
-    log = SimpleNamespace(scan=lambda *a: None, pose=lambda *a: None, detection=lambda *a: None)
+    log = SimpleNamespace(scan=lambda *a: None, pose=lambda *a: None, detection=lambda *a: None, fovs=lambda *a: None)
     ctx = SimpleNamespace(waypoints=SimpleNamespace(ready_for_priority=lambda now: False), failed=False)
     server = _Server()
     rt = RobotRuntime(name, robot, ctx, None, server, log, FeatureClassifier(ROOM), RegionTracker(),
