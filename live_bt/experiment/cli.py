@@ -13,7 +13,7 @@ import time
 from pathlib import Path
 
 from ..errors import LiveBtError
-from .harness import SETTINGS, run_bench, run_mission_trial, trial_grid
+from .harness import ERROR_FILE, SETTINGS, run_bench, run_mission_trial, trial_grid
 from .inputs import BenchInputs, claim_out_dir, identity
 from .oracle import fill_oracle
 from .report import write_report
@@ -135,7 +135,7 @@ def main(argv: list[str] | None = None, trial_fn=run_mission_trial, oracle=defau
     print(f"report: {out / 'report.md'}")
     if res["errors"]:
         first = next(iter(res["errors"]))
-        print(f"first error ({first}), see {out / 'trials' / first / 'error.txt'}:", file=sys.stderr)
+        print(f"first error ({first}), see {out / 'trials' / first / ERROR_FILE}:", file=sys.stderr)
         print(res["errors"][first].strip().splitlines()[-1], file=sys.stderr)
         return 1
     return 0

@@ -38,6 +38,7 @@ SETTINGS = (*PLANNER_SETTINGS, "live", "live_realloc")  # the paper's two baseli
 RESULT_FILE = "result.json"
 LOCK_FILE = "bench.lock"
 PR_SET_PDEATHSIG = 1      # linux/prctl.h
+ERROR_FILE = "error.txt"  # a crashed trial's traceback, in its folder
 BASE_COLUMNS = ["setting", "initial_condition", "target_set", "seed", "success", "failure_mode",
                 "path_length_total"]
 
@@ -92,6 +93,7 @@ def _work(args: tuple[TrialFn, Trial, str, BenchInputs]) -> tuple[Trial, dict | 
     fn, trial, trial_dir, inputs = args
     d = Path(trial_dir)
     d.mkdir(parents=True, exist_ok=True)
+    (d / ERROR_FILE).unlink(missing_ok=True)     # an earlier attempt's crash is not this attempt's
     t0 = time.perf_counter()
     try:
         result = dict(fn(trial, d, inputs) or {})
@@ -104,7 +106,7 @@ def _work(args: tuple[TrialFn, Trial, str, BenchInputs]) -> tuple[Trial, dict | 
         return trial, result, None, time.perf_counter() - t0
     except Exception:  # a crashed trial is reported and left incomplete (re-run on resume)
         err = traceback.format_exc()
-        write_text(d / "error.txt", err)
+        write_text(d / ERROR_FILE, err)
         return trial, None, err, time.perf_counter() - t0
 
 

@@ -100,6 +100,7 @@ def test_resume_skips_finished_and_reruns_interrupted(tmp_path):
     clear_complete(tmp_path / "trials" / trials[2].key)
     second = run_bench(tmp_path, trials, SHIPPED, fake_trial, jobs=1, progress=False)
     assert second["errors"] == {} and second["skipped"] == 2 and second["ran"] == 2
+    assert not (tmp_path / "trials" / crash.key / "error.txt").exists()    # the re-run succeeded
     assert [calls(tmp_path, t) for t in trials] == [1, 2, 2, 1]
     assert len(read_csv(tmp_path / "trials.csv")) == 4
     third = run_bench(tmp_path, trials, SHIPPED, fake_trial, jobs=1, progress=False)
