@@ -100,6 +100,19 @@ class FakeRobot(RobotPlugin):
 
 
 @dataclass
+class FakeRegion:
+    """A robot tracker's inspection region as the server receives it (what ``observe`` reads of one)."""
+
+    id: str
+    x: float
+    y: float
+    support: int = 3
+    first_seen: float = 0.0
+    last_seen: float = 0.0
+    state: str = "open"
+
+
+@dataclass
 class FakePlan:
     """A plan as the nodes read it: only its waypoints."""
 

@@ -6,7 +6,6 @@ scripts/seeded_results.py)."""
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 
 from live_bt.clock import SimClock
 from live_bt.coverage import RobotSpec
@@ -16,20 +15,8 @@ from live_bt.robot import CameraModel, PoseEstimate
 from live_bt.team.region_registry import CLAIMED, INSPECTED, OPEN, RegionRegistry, RegistryParams
 from live_bt.team.search_server import SearchServer, ServerConfig
 from live_bt.team.viewpoints import ViewCache, priority_waypoint
+from live_bt.testing.fakes import FakeRegion
 from live_bt.testing.worlds import room_world
-
-
-@dataclass
-class Region:
-    """A tracker's region as the server receives it."""
-
-    id: str
-    x: float
-    y: float
-    support: int = 3
-    first_seen: float = 0.0
-    last_seen: float = 0.0
-    state: str = "open"
 
 
 def est(x, y, yaw=0.0, t=0.0):
@@ -51,15 +38,15 @@ def server_for(world, **config):
 
 def test_registry_keeps_at_most_max_regions_and_never_drops_a_claim():
     reg = RegionRegistry(RegistryParams(max_regions=4))
-    reg.merge("a1", [Region(f"r{i}", 2.0 * i, 0.0, support=5 + i) for i in range(4)], 0.0)
+    reg.merge("a1", [FakeRegion(f"r{i}", 2.0 * i, 0.0, support=5 + i) for i in range(4)], 0.0)
     first = reg.all()[0].id
     reg.claim(first, "a1", 0.0)
     reg.prune_seen(lambda xy: xy[:, 0] == 2.0)                     # the second one is seen: inspected
-    reg.merge("hsr", [Region("h", 0.0, 9.0, support=50)], 1.0)
+    reg.merge("hsr", [FakeRegion("h", 0.0, 9.0, support=50)], 1.0)
     assert len(reg) == 4
     assert reg.get(first).state == CLAIMED
     assert INSPECTED not in {r.state for r in reg}                 # finished regions go first
-    reg.merge("hsr", [Region("h2", 4.0, 9.0, support=60)], 2.0)
+    reg.merge("hsr", [FakeRegion("h2", 4.0, 9.0, support=60)], 2.0)
     assert len(reg) == 4 and reg.get(first).state == CLAIMED
     assert min(r.support for r in reg if r.state == OPEN) > 6       # the least supported open region went
 
@@ -72,7 +59,7 @@ def test_view_cache_gives_the_uncached_viewpoint_and_is_bounded():
     cache = ViewCache(size=3)
     field = ng.distance_field((1.0, 1.0))
     for i in range(6):
-        region = Region(f"r{i}", 2.0 + i, 4.0)
+        region = FakeRegion(f"r{i}", 2.0 + i, 4.0)
         plain = priority_waypoint(region, ng, cam, room.map.segments, robot_xy=(1.0, 1.0))
         cached = priority_waypoint(region, ng, cam, room.map.segments, robot_xy=(1.0, 1.0), field=field, cache=cache)
         again = priority_waypoint(region, ng, cam, room.map.segments, robot_xy=(1.0, 1.0), field=field, cache=cache)
@@ -82,7 +69,7 @@ def test_view_cache_gives_the_uncached_viewpoint_and_is_bounded():
 
 def test_offer_tries_at_most_offer_candidates_regions():
     server = server_for(two_closed_rooms(), offer_candidates=2)
-    server.observe("a1", est(2, 2.5), [], [Region(f"l{i}", 1.0 + i, 2.5) for i in range(4)], [])
+    server.observe("a1", est(2, 2.5), [], [FakeRegion(f"l{i}", 1.0 + i, 2.5) for i in range(4)], [])
     tried = []
     real = server._viewpoint_for
     server._viewpoint_for = lambda region, spec, pose: tried.append(region.id) or real(region, spec, pose)
@@ -92,14 +79,14 @@ def test_offer_tries_at_most_offer_candidates_regions():
 
 def test_a_failed_offer_is_not_searched_again_until_the_regions_change():
     server = server_for(two_closed_rooms())
-    server.observe("a1", est(2, 2.5), [], [Region("a", 3.0, 2.5)], [])
+    server.observe("a1", est(2, 2.5), [], [FakeRegion("a", 3.0, 2.5)], [])
     calls = []
     real = server._path_distances
     server._path_distances = lambda *a: calls.append(1) or real(*a)
     assert server.offer_region("hsr", Pose2D(11, 4, 0)) is None
     assert server.offer_region("hsr", Pose2D(10.5, 4, 0)) is None
     assert len(calls) == 1                                         # the second offer was not searched
-    server.observe("a1", est(2, 2.5), [], [Region("b", 9.0, 2.5)], [])
+    server.observe("a1", est(2, 2.5), [], [FakeRegion("b", 9.0, 2.5)], [])
     offer = server.offer_region("hsr", Pose2D(10.5, 4, 0))         # a new region in its room: searched, offered
     assert len(calls) == 2 and offer is not None
 
@@ -108,7 +95,7 @@ def test_the_offered_viewpoint_is_the_one_from_the_exact_pose():
     """The offer ranks viewpoints by the path from the robot's own pose, not from the reused distance field."""
     server = server_for(room_world(size=(12.0, 5.0), walls=[(6.0, 0.0, 6.0, 1.9), (6.0, 3.1, 6.0, 5.0)],
                                    targets={"left": (2.0, 4.5, 0.0)}))
-    server.observe("a1", est(3, 2.5), [], [Region("a", 4.0, 2.5)], [])
+    server.observe("a1", est(3, 2.5), [], [FakeRegion("a", 4.0, 2.5)], [])
     server.offer_region("a1", Pose2D(3.3, 2.4, 0))                 # keeps the field of (3.3, 2.4)
     server.release_region("a1", server.registry.all()[0].id, inspected=False)
     pose = Pose2D(3.0, 2.5, 0)

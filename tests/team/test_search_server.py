@@ -20,6 +20,7 @@ from live_bt.robot import FailureReason, PoseEstimate
 from live_bt.team.port import PriorityWaypoint
 from live_bt.team.region_registry import CLAIMED, INSPECTED, NO_VIEWPOINT, OPEN, RegionRegistry
 from live_bt.team.search_server import SearchServer, ServerConfig
+from live_bt.testing.fakes import FakeRegion
 
 
 @dataclass
@@ -46,17 +47,6 @@ class FakeWorld:
 
     def static_grid(self, resolution):
         return rasterize(self.map, resolution)
-
-
-@dataclass
-class Region:
-    id: str
-    x: float
-    y: float
-    support: int = 3
-    first_seen: float = 0.0
-    last_seen: float = 0.0
-    state: str = "open"
 
 
 def make_server(realloc=False, live=True, setting="lidar_cpp", timeout=5.0):
@@ -100,7 +90,7 @@ def test_observe_updates_search_map_and_entropy():
 
 def test_claimed_region_not_offered_to_another_robot():
     server, _ = make_server()
-    server.observe("a1", est(3, 2.5), [], [Region("a", 4.0, 2.5)], [])
+    server.observe("a1", est(3, 2.5), [], [FakeRegion("a", 4.0, 2.5)], [])
     offer = server.offer_region("a1", Pose2D(3, 2.5, 0))
     assert isinstance(offer, PriorityWaypoint)
     region = server.registry.get(offer.region_id)
@@ -119,7 +109,7 @@ def test_nearest_region_by_path_distance_not_straight_line():
     server, _ = make_server()
     # robot in the left room at (5.5, 4.5): region A is 1 m away straight through the wall at x=6
     # but ~4 m by path (via the door); region B is 2.5 m away in its own room
-    server.observe("a1", est(5.5, 4.5), [], [Region("A", 6.6, 4.5), Region("B", 3.0, 4.5)], [])
+    server.observe("a1", est(5.5, 4.5), [], [FakeRegion("A", 6.6, 4.5), FakeRegion("B", 3.0, 4.5)], [])
     offer = server.offer_region("a1", Pose2D(5.5, 4.5, 0))
     assert offer is not None
     reg = server.registry.get(offer.region_id)
@@ -128,8 +118,8 @@ def test_nearest_region_by_path_distance_not_straight_line():
 
 def test_regions_merge_across_robots_and_camera_seen_ones_are_dropped():
     server, _ = make_server()
-    server.observe("a1", est(3, 2.5), [], [Region("a1-1", 4.0, 2.5)], [])
-    server.observe("hsr", est(5, 2.5), [], [Region("hsr-7", 4.2, 2.6, support=5)], [])
+    server.observe("a1", est(3, 2.5), [], [FakeRegion("a1-1", 4.0, 2.5)], [])
+    server.observe("hsr", est(5, 2.5), [], [FakeRegion("hsr-7", 4.2, 2.6, support=5)], [])
     live = [r for r in server.regions() if r.state == OPEN]
     assert len(live) == 1 and live[0].support == 5 and len(live[0].sources) == 2
     # a camera looks at the region: it is removed (marked inspected) and never offered
@@ -137,13 +127,13 @@ def test_regions_merge_across_robots_and_camera_seen_ones_are_dropped():
     assert server.regions()[0].state == INSPECTED
     assert server.offer_region("a1", Pose2D(3, 2.5, 0)) is None
     # a tracker re-reporting the same region does not resurrect it
-    server.observe("hsr", est(5, 2.5), [], [Region("hsr-7", 4.2, 2.6, support=6)], [])
+    server.observe("hsr", est(5, 2.5), [], [FakeRegion("hsr-7", 4.2, 2.6, support=6)], [])
     assert server.offer_region("hsr", Pose2D(5, 2.5, 0)) is None
 
 
 def test_no_regions_offered_without_live():
     server, _ = make_server(live=False)
-    server.observe("a1", est(3, 2.5), [], [Region("a", 4.0, 2.5)], [])
+    server.observe("a1", est(3, 2.5), [], [FakeRegion("a", 4.0, 2.5)], [])
     assert server.offer_region("a1", Pose2D(3, 2.5, 0)) is None
 
 
@@ -174,7 +164,7 @@ def test_inactive_target_is_not_counted():
 def test_heartbeat_timeout_fails_robot_and_releases_claims():
     server, clock = make_server(realloc=False, timeout=2.0)
     server.initial_plans()
-    server.observe("hsr", est(5, 2.5), [], [Region("r", 4.0, 2.5)], [])
+    server.observe("hsr", est(5, 2.5), [], [FakeRegion("r", 4.0, 2.5)], [])
     assert server.offer_region("hsr", Pose2D(5, 2.5, 0)) is not None
     for _ in range(30):
         clock.advance(0.1)
@@ -228,7 +218,7 @@ def test_config_errors_are_clear():
 
 def test_registry_release_gives_up_after_attempts():
     reg = RegionRegistry()
-    reg.merge("a1", [Region("x", 1.0, 1.0)], 0.0)
+    reg.merge("a1", [FakeRegion("x", 1.0, 1.0)], 0.0)
     rid = reg.available()[0].id
     for _ in range(2):
         reg.claim(rid, "a1", 0.0)
@@ -260,7 +250,7 @@ class ClosedWorld(FakeWorld):
 def test_region_unreachable_for_one_robot_stays_open_for_the_other():
     team = [RobotSpec("a1", Pose2D(1, 1, 0), 0.5, 0.25), RobotSpec("hsr", Pose2D(11, 4, math.pi), 0.3, 0.25)]
     server = SearchServer(ClosedWorld(), team, ServerConfig(live=True), SimClock(), targets=["left"])
-    server.observe("a1", est(2, 2.5), [], [Region("a", 3.0, 2.5)], [])
+    server.observe("a1", est(2, 2.5), [], [FakeRegion("a", 3.0, 2.5)], [])
     assert server.offer_region("hsr", Pose2D(11, 4, 0)) is None      # other side of a closed wall
     assert server.registry.available() and server.registry.all()[0].state == OPEN
     offer = server.offer_region("a1", Pose2D(2, 2.5, 0))
@@ -279,7 +269,7 @@ class PocketWorld(FakeWorld):
 def test_region_in_a_pocket_no_robot_enters_is_offered_from_outside():
     team = [RobotSpec("a1", Pose2D(1, 3, 0), 0.5, 0.25)]
     server = SearchServer(PocketWorld(), team, ServerConfig(live=True), SimClock(), targets=["left"])
-    server.observe("a1", est(1, 3), [], [Region("p", 3.22, 0.3)], [])
+    server.observe("a1", est(1, 3), [], [FakeRegion("p", 3.22, 0.3)], [])
     offer = server.offer_region("a1", Pose2D(1, 3, 0))
     assert offer is not None
     # the viewpoint is outside the pocket, above its mouth, looking down into it
