@@ -127,7 +127,7 @@ class InspectRegion(NavigationAction):
         if self.look_until is None:
             return super().update()
         self.ctx.state = self.activity
-        if self.ctx.clock.now() + 1e-9 < self.look_until:
+        if self.ctx.clock.now() + 1e-9 < self.look_until and not self.seen_enough():
             return Status.RUNNING
         self.look_until = None
         return self._inspected()
@@ -140,10 +140,18 @@ class InspectRegion(NavigationAction):
         return wpm.priority.pose
 
     def on_success(self) -> Status:
-        if self.look > 0:
-            self.look_until = self.ctx.clock.now() + self.look
+        if self.hold() > 0:
+            self.look_until = self.ctx.clock.now() + self.hold()
             return Status.RUNNING
         return self._inspected()
+
+    def hold(self) -> float:
+        """Seconds to hold still at the viewpoint (at most: ``seen_enough`` may end the look sooner)."""
+        return self.look
+
+    def seen_enough(self) -> bool:
+        """Whether the look can end before its time: never for a region (its frames go to LIVE's filter)."""
+        return False
 
     def on_failure(self, reason: FailureReason | None) -> Status:
         self._finish(False)

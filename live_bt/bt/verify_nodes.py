@@ -1,7 +1,9 @@
 """Second looks at what the team is unsure of: unconfirmed object tracks, and after coverage every open claim.
 
 VerifyTrack sends the robot to view an unconfirmed track from a viewpoint the server picks (team.viewpoints,
-as for a region) and claims for it. InspectRemaining is for a robot whose coverage is done while objects
+as for a region) and claims for it; the robot holds still there until the tracks' sequential test decides the
+track (confirmed or deleted), at most ``track_look`` seconds, as a test at a far viewpoint's low detection
+rate needs more frames than one near. InspectRemaining is for a robot whose coverage is done while objects
 are missing: it takes open inspection regions, then unconfirmed tracks, team-wide, one after the other,
 until the server has none left for it. Both are InspectRegion's visit (drive, hold still, hand back);
 halted, they give their claim back uninspected.
@@ -13,6 +15,7 @@ from typing import Any
 
 from py_trees.common import Status
 
+from ..fields import Param
 from ..geometry import Pose2D
 from ..team.port import PriorityWaypoint
 from .coverage_nodes import InspectRegion
@@ -25,14 +28,20 @@ TRACK = "track"
 @register("VerifyTrack", "action")
 class VerifyTrack(InspectRegion):
     """Look again at an unconfirmed object track: the server offers one (claimed for this robot, with a pose
-    to view it from), the robot drives there and holds still ``look`` seconds: SUCCESS when done, FAILURE
-    when there is none to verify or it is unreachable. Halted, it hands the track back unverified."""
+    to view it from), the robot drives there and holds still until the server's test decides the track, at
+    most ``track_look`` seconds: SUCCESS when done, FAILURE when there is none to verify or it is unreachable.
+    Halted, it hands the track back unverified."""
 
     activity = "verifying"
     kinds: tuple[str, ...] = (TRACK,)
+    PARAMS = {**InspectRegion.PARAMS,
+              "track_look": Param("float", 0.0, "seconds at most held still at a track's viewpoint; the look "
+                                                 "ends once the server's test has confirmed or deleted the track",
+                                  minimum=0.0)}
 
-    def __init__(self, name: str, ctx: Any, look: float = 0.0):
+    def __init__(self, name: str, ctx: Any, look: float = 0.0, track_look: float = 0.0):
         super().__init__(name, ctx, look)
+        self.track_look = float(track_look)
         self.offer: PriorityWaypoint | None = None
         self.kind = TRACK
 
@@ -47,6 +56,13 @@ class VerifyTrack(InspectRegion):
                 return None
         self.region = self.offer.region_id     # the claim this visit releases, however it ends
         return self.offer.pose
+
+    def hold(self) -> float:
+        return self.track_look if self.kind == TRACK else self.look
+
+    def seen_enough(self) -> bool:
+        """A track's look ends once the server's test has decided it."""
+        return self.kind == TRACK and self.region is not None and self.ctx.server.track_decided(self.region)
 
     def _next_offer(self) -> PriorityWaypoint | None:
         est = self.ctx.robot.pose()

@@ -271,6 +271,11 @@ class RemoteServer:
         """Send the release of a claimed track."""
         self._release(robot, track_id, inspected, "track")
 
+    def track_decided(self, track_id: str) -> bool:
+        """The server's last status lists ``track_id`` as confirmed or among its latest deleted tracks."""
+        status = self.status()
+        return track_id in status.get("found", {}) or track_id in status.get("deleted", ())
+
     def _offer(self, robot: str, pose: Pose2D, kind: str) -> PriorityWaypoint | None:
         self._check_robot(robot)
         now = time.monotonic()

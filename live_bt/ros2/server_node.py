@@ -41,6 +41,8 @@ from .server_topics import (
 from .team_auth import RequestVerifier
 from .validation import GateLimits, MessageGate, Rejected, fov_reach
 
+STATUS_DELETED = 50     # the latest deleted tracks the status lists (a robot's look at one can end)
+
 
 @dataclass
 class ServerTopicsConfig:
@@ -312,6 +314,7 @@ class ServerNode:
                 "total": s.objects_total,
                 "found": {t.id: {"label": t.label, "robot": t.confirmed_by, "x": t.x, "y": t.y, "t": t.confirmed_at}
                           for t in s.confirmed_objects()},
+                "deleted": [t.id for t in s.tracks.deleted_tracks()[-STATUS_DELETED:]],
                 "failed": {n: str(r.reason) for n, r in s.robots.items() if r.failed},
                 "plan_versions": {n: s.plan_version(n) for n in s.robots},
                 "entropy": float(s.entropy()), "regions": len(s.regions()), **self.gate.counters()}

@@ -107,6 +107,10 @@ class ServerPort(Protocol):
         """Hand a claimed track back, looked at or not."""
         ...
 
+    def track_decided(self, track_id: str) -> bool:
+        """Whether the tracks' test has decided track ``track_id`` (confirmed or deleted it): a look can end."""
+        ...
+
     # -- mission
     def report_failure(self, robot: str, reason: FailureReason) -> None:
         """The robot is out of the mission for good."""

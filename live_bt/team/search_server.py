@@ -316,6 +316,10 @@ class SearchServer:
             raise KeyError(f"no object track '{track_id}' to release")
         self.verify.release(team_id, robot, inspected)
 
+    def track_decided(self, track_id: str) -> bool:
+        """Whether the tracks' test is done with ``track_id``: confirmed, or no longer kept (deleted or dropped)."""
+        return track_id not in self.tracks or self.tracks.get(track_id).confirmed
+
     def _offer(self, registry: RegionRegistry, kind: str, robot: str, pose: Pose2D,
                candidates: list[TeamRegion]) -> PriorityWaypoint | None:
         """The nearest of ``candidates`` by path with a viewpoint ``robot`` reaches, claimed in ``registry``."""

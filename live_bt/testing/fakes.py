@@ -133,6 +133,7 @@ class FakeServer:
     region_offers: list = field(default_factory=list)      # what offer_region hands out, in turn
     track_offers: list = field(default_factory=list)       # what offer_track hands out, in turn
     tracks_released: list[tuple[str, object, bool]] = field(default_factory=list)
+    tracks_decided: set[str] = field(default_factory=set)   # what track_decided answers True for
     poses: dict[str, Pose2D] = field(default_factory=dict)  # the team's latest poses (teammate_poses)
 
     def set_plan(self, robot: str, waypoints) -> None:
@@ -159,6 +160,9 @@ class FakeServer:
 
     def release_track(self, robot, track_id, inspected):
         self.tracks_released.append((robot, track_id, inspected))
+
+    def track_decided(self, track_id):
+        return track_id in self.tracks_decided
 
     def report_failure(self, robot, reason):
         self.failures.append((robot, reason))

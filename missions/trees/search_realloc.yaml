@@ -30,6 +30,6 @@ root:
                                   - Subtree: {tree: LookAgain}
                                   - FollowCoverage:
                                       skip_after_failures: 2
-                            - InspectRemaining: {look: 1.0}
+                            - InspectRemaining: {look: 1.0, track_look: 10.0}
                   - Subtree: {tree: Recoveries}
       - ReportFailure

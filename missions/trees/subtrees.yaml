@@ -15,12 +15,14 @@ subtrees:
               InspectRegion: {look: 1.0}
 
   # a second look at an unconfirmed object track (a detection the team could not yet confirm), from a viewpoint
-  # the server picks and claims for this robot; given up after 90 s
+  # the server picks and claims for this robot, held until the tracks' test decides it, at most 10 s (twice
+  # the test's mean frames to confirm an object at its lowest detection rate, 0.38 at 3-4 m: about 20 frames
+  # of the 5 Hz cameras); given up after 90 s
   Verify:
     Timeout:
       duration: 90
       child:
-        VerifyTrack: {look: 1.0}
+        VerifyTrack: {track_look: 10.0}
 
   # what preempts coverage: an inspection region first, else an unconfirmed track
   LookAgain:

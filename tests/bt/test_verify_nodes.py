@@ -28,7 +28,7 @@ def make(tmp_path, tree_yaml: str, waypoints=((1, 0, 0),)):
 
 
 def test_verify_track_drives_looks_and_gives_the_track_back(tmp_path):
-    root, robot, server, ctx, clock = make(tmp_path, "root: {VerifyTrack: {look: 1.0}}")
+    root, robot, server, ctx, clock = make(tmp_path, "root: {VerifyTrack: {track_look: 1.0}}")
     root.tick_once()
     assert root.status == Status.FAILURE and robot.goals == []          # nothing to verify
     server.track_offers.append(PriorityWaypoint("T4", Pose2D(2, 1, 0.5)))
@@ -41,6 +41,31 @@ def test_verify_track_drives_looks_and_gives_the_track_back(tmp_path):
     root.tick_once()
     assert root.status == Status.SUCCESS and server.tracks_released == [("r1", "T4", True)]
     assert server.released == []                                         # never a region's release
+
+
+def test_verify_track_holds_until_the_server_decides_the_track_at_most_track_look(tmp_path):
+    root, robot, server, ctx, clock = make(tmp_path, "root: {VerifyTrack: {track_look: 10.0}}")
+    server.track_offers += [PriorityWaypoint("T4", Pose2D(2, 1, 0)), PriorityWaypoint("T5", Pose2D(3, 1, 0))]
+    root.tick_once()
+    robot.current.succeed()
+    root.tick_once()
+    for _ in range(5):                                                 # 2.5 s: the test has not decided yet
+        clock.advance(0.5)
+        root.tick_once()
+        assert root.status == Status.RUNNING and server.tracks_released == []
+    server.tracks_decided.add("T4")                                    # confirmed (or deleted) by the frames
+    root.tick_once()
+    assert root.status == Status.SUCCESS and server.tracks_released == [("r1", "T4", True)]
+    assert clock.now() < 10.0
+    root.tick_once()                                                   # T5: never decided, held 10 s
+    robot.current.succeed()
+    root.tick_once()
+    start = clock.now()
+    while root.status == Status.RUNNING:
+        clock.advance(0.5)
+        root.tick_once()
+    assert root.status == Status.SUCCESS and clock.now() - start >= 10.0 - 1e-9
+    assert server.tracks_released[-1] == ("r1", "T5", True)
 
 
 def test_verify_track_halted_or_failed_gives_the_claim_back_unlooked(tmp_path):

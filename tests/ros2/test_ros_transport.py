@@ -65,6 +65,7 @@ def test_plans_observations_detections_and_failures_round_trip(rig):
     assert rig.pump(lambda: len(remote.confirmed_objects()) == 1)
     (found,) = remote.confirmed_objects().values()
     assert found.robot == "hsr" and found.label == "suitcase" and not remote.done() and remote.objects_total == 2
+    assert remote.track_decided(track.id) and not remote.track_decided("T999")   # from the status, as a look ends
     # a failure report takes the robot out; a replan request bumps the other robot's plan
     remote.report_failure("hsr", "bumped")
     assert rig.pump(lambda: "hsr" not in remote.healthy_robots())

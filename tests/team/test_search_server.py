@@ -149,9 +149,11 @@ def test_two_robots_seeing_one_object_make_one_confirmed_track_and_the_count_end
     assert server.objects_total == 2 and not server.done()
     server.observe("a1", est(2, 3), [], [], _looks("a1", 2.05, 4.45, 1.0, 3, view=(2, 3)))
     assert server.confirmed_objects() == []                    # three frames of one robot: not yet an object
+    assert not server.track_decided(server.object_tracks()[0].id)
     server.observe("hsr", est(3, 3), [], [], _looks("hsr", 1.95, 4.52, 1.5, 3, view=(3, 3)))
     (track,) = server.object_tracks()
     assert track.confirmed and track.robots == {"a1", "hsr"} and track.detections == 6
+    assert server.track_decided(track.id)
     assert math.hypot(track.x - 2.0, track.y - 4.5) < 0.1 and not server.done()
     server.observe("hsr", est(10, 1), [], [], _looks("hsr", 10.4, 0.7, 3.0, 8, view=(10, 1.5)))  # 1.4 s in view
     assert [t.id for t in server.confirmed_objects()] == [track.id, server.object_tracks()[1].id]
@@ -168,6 +170,7 @@ def test_a_lone_false_alarm_is_never_confirmed_and_dies_on_camera_frames_that_se
         clock.advance(0.2)
         server.observe("a1", est(4, 2.5), [cam], [], [])
     assert alarm.id not in server.tracks and server.tracks.deleted == 1 and not alarm.confirmed
+    assert server.track_decided(alarm.id), "a deleted track is decided: a robot's look at it can end"
     clock.advance(server.config.verify_after + 1.0)
     assert server.offer_track("hsr", Pose2D(3, 3, 0)) is None, "a deleted track is never offered again"
 
