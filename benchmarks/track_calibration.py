@@ -4,11 +4,12 @@ Scenario (plugins/sim/live_bt_sim/calibration/detector.yaml): one suitcase in ro
 factor 0.3) in room 1; the default HSR sweeps both rooms in coverage lanes 1 m apart, one camera frame per
 0.2 s step; what the server would get each frame: the camera FoV from the pose estimate and the detections.
 
-Calibration (seeds 0..N-1): P_D per 1 m range bin = frames with a target detection / frames that had the
+Calibration (seeds 0..N-1): P_D per 0.5 m range bin = frames with a target detection / frames that had the
 target in view by the server's own test (ObjectTracks.look's: ``edge_margin`` inside the FoV, line of sight on
-the static map), also split by whether the centre lies within ``edge_margin`` of the FoV's edge (why the miss
-update skips those); the false-alarm density = false alarms / camera area seen (the FoV up to the first wall,
-by 33 rays a frame).
+the static map), over the sweeps and over N rig runs (the HSR driving to viewpoints 1-4 m from the suitcase,
+facing it: frames at every range, where the lanes give few beyond 3 m), also split by whether the centre lies
+within ``edge_margin`` of the FoV's edge (why the miss update skips those); the false-alarm density = false
+alarms / camera area seen (the FoV up to the first wall, by 33 rays a frame).
 Evaluation (other seeds, N runs from 1000): the frames replayed into the tracks of this checkout (also
 without its look-alike hypothesis) and of ``--before`` (a git revision's object_tracks.py: the count rule):
 false confirmations (a confirmed track of the class farther than 1.5 m from the target) per hour of camera
@@ -44,8 +45,22 @@ TRUE_RADIUS = 1.5   # m: a confirmed track this close to the target is it (the s
 ROOM_AREA = 2 * 6.0 * 6.0   # m^2: the two rooms swept, for the tracks' prior object density (1 object)
 
 
-def record(world, seed: int) -> list[tuple]:
-    """One sweep: per step (stamp, camera FoV from the estimate, [(detection, source)])."""
+def rig_goals(r, world, seed: int, per_target: int = 24) -> list[Pose2D]:
+    """A calibration rig's viewpoints: reachable poses 1-4 m from the target on its room's floor, facing it, in
+    a random order (frames at every range the camera detects at, where lanes give few beyond 3 m)."""
+    rng = np.random.default_rng(seed)
+    cells = np.argwhere(r.navgrid.free)
+    xy = r.navgrid.cell_to_world(cells[:, 0], cells[:, 1])
+    (loc,) = [world.targets[n] for n in world.target_sets[0]]
+    d = np.hypot(xy[:, 0] - loc.x, xy[:, 1] - loc.y)
+    pool = xy[(d >= 1.0) & (d <= 4.0) & ((xy[:, 1] > 7.0) == (loc.y > 7.0))]
+    pick = pool[rng.choice(len(pool), size=min(per_target, len(pool)), replace=False)]
+    return [Pose2D(float(x), float(y), math.atan2(loc.y - y, loc.x - x)) for x, y in pick]
+
+
+def record(world, seed: int, rig: bool = False) -> list[tuple]:
+    """One sweep: per step (stamp, camera FoV from the estimate, [(detection, source)]); the lanes of rooms 0
+    and 1, or (``rig``) the rig's viewpoints."""
     r, sim, clock = robot(world, "hsr", seed, Pose2D(1.0, 7.0, 0.0), target_set=1)
     cam = r.model.camera
     steps: list[tuple] = []
@@ -58,18 +73,18 @@ def record(world, seed: int) -> list[tuple]:
         dets = [(d, sources.get(id(d), "?")) for d in r.detections()]
         steps.append((now, camera_triangle(est, cam.hfov, cam.max_range), est, dets))
 
-    drive(r, sim, clock, lane_goals(rooms=(0, 1)), step=STEP, on_step=on_step)
+    drive(r, sim, clock, rig_goals(r, world, seed) if rig else lane_goals(rooms=(0, 1)), step=STEP, on_step=on_step)
     return steps
 
 
-def recorded(world, seed: int, cache: Path | None) -> list[tuple]:
-    """``record(world, seed)``, kept in (and read back from) ``cache`` when given."""
+def recorded(world, seed: int, cache: Path | None, rig: bool = False) -> list[tuple]:
+    """``record(world, seed, rig)``, kept in (and read back from) ``cache`` when given."""
     if cache is None:
-        return record(world, seed)
-    path = cache / f"sweep_{seed}.pickle"
+        return record(world, seed, rig)
+    path = cache / f"{'rig' if rig else 'sweep'}_{seed}.pickle"
     if path.exists():
         return pickle.loads(path.read_bytes())
-    steps = record(world, seed)
+    steps = record(world, seed, rig)
     cache.mkdir(parents=True, exist_ok=True)
     path.write_bytes(pickle.dumps(steps))
     return steps
@@ -128,17 +143,18 @@ def rates(world, runs: list[list[tuple]], params: TrackParams, xy: np.ndarray, s
     return hits, looks, edge_hits, edge_looks
 
 
-def calibrate(world, runs: list[list[tuple]], params: TrackParams) -> None:
+def calibrate(world, runs: list[list[tuple]], rigs: list[list[tuple]], params: TrackParams) -> None:
     caster = RayCaster(np.asarray(world.map.segments, dtype=float).reshape(-1, 4))
     cam = default_model("hsr").camera
     (loc,) = [world.targets[n] for n in world.target_sets[0]]
     frames = sum(len(s) for s in runs)
-    print(f"calibration: {len(runs)} runs, {frames} frames ({frames * STEP / 3600:.2f} h of camera time)")
-    hits, looks, eh, el = rates(world, runs, params, np.array([[loc.x, loc.y]]), "target")
+    print(f"calibration: {len(runs)} runs, {frames} frames ({frames * STEP / 3600:.2f} h of camera time), and "
+          f"{len(rigs)} rig runs ({sum(len(s) for s in rigs)} frames) for P_D")
+    hits, looks, eh, el = rates(world, runs + rigs, params, np.array([[loc.x, loc.y]]), "target")
     pd = hits / np.maximum(looks, 1)
     for k in range(len(pd)):
         lo = k * params.p_detect_bin
-        print(f"  P_D at {lo:.0f}-{lo + params.p_detect_bin:.0f} m: {pd[k]:.3f} ({int(hits[k])} / {int(looks[k])} "
+        print(f"  P_D at {lo:.1f}-{lo + params.p_detect_bin:.1f} m: {pd[k]:.3f} ({int(hits[k])} / {int(looks[k])} "
               f"frames in view)   default {params.p_detect[k]}")
     print(f"  within {params.edge_margin} m of the FoV's edge: {eh / max(el, 1):.3f} ({eh} / {el}; no miss "
           "counted there)")
@@ -220,7 +236,8 @@ def main() -> None:
     args = ap.parse_args()
     world = load_world(DETECTOR)
     params = TrackParams()
-    calibrate(world, [recorded(world, seed, args.cache) for seed in range(args.runs)], params)
+    calibrate(world, [recorded(world, seed, args.cache) for seed in range(args.runs)],
+              [recorded(world, seed, args.cache, rig=True) for seed in range(args.runs)], params)
     evaluation = [recorded(world, 1000 + seed, args.cache) for seed in range(args.runs)]
     hours = sum(len(s) for s in evaluation) * STEP / 3600
     before = load_before(args.before)

@@ -47,14 +47,15 @@ class TrackParams:
     pose_std: float = 0.15          # m: 1-sigma of the pose estimate that placed a detection, added to its
                                     # position_std (the camera's own noise): indoor lidar localization (AMCL's
                                     # 0.1-0.2 m)
-    p_detect: list[float] = field(default_factory=lambda: [0.85, 0.85, 0.57, 0.38])
+    p_detect: list[float] = field(default_factory=lambda: [0.91, 0.85, 0.88, 0.88, 0.76, 0.56, 0.38, 0.16])
                                     # per-frame detection probability of an object in view, per range bin
                                     # (benchmarks/track_calibration.py); 0 beyond the last bin
-    p_detect_bin: float = 1.0       # m: width of the p_detect range bins
+    p_detect_bin: float = 0.5       # m: width of the p_detect range bins (P_D halves from 3 to 3.5 m: coarser
+                                    # bins overstate it at a bin's far end, where a far viewpoint looks from)
     false_alarm_density: float = 1e-3   # false alarms per m^2 of camera view per frame (track_calibration.py)
     object_density: float | None = None  # prior objects of a class per m^2 of the map; None: the server's
                                     # (the mission's object count over the map's free area)
-    lookalike_factor: float = 0.26  # a look-alike's per-frame detection rate over an object's
+    lookalike_factor: float = 0.25  # a look-alike's per-frame detection rate over an object's
                                     # (track_calibration.py); 0: no look-alike hypothesis
     alpha: float = 1e-3             # accepted probability that a false track is confirmed
     beta: float = 1e-2              # accepted probability that an object's track is deleted
