@@ -2,24 +2,29 @@
 
 VerifyTrack sends the robot to view an unconfirmed track from a viewpoint the server picks (team.viewpoints,
 as for a region) and claims for it. InspectRemaining is for a robot whose coverage is done while objects
-are missing: it takes open inspection regions, then unconfirmed tracks, team-wide, one after the other,
-until the server has none left for it. Both are InspectRegion's visit (drive, hold still, hand back);
-halted, they give their claim back uninspected.
+are missing: it takes open inspection regions, then unconfirmed tracks, team-wide, one after the other;
+with none on offer it waits for more while a teammate is still on the move (a searching teammate opens
+new regions and tracks, and a track is offered only ``verify_after`` s after it was last seen). Both are
+InspectRegion's visit (drive, hold still, hand back); halted, they give their claim back uninspected.
 """
 
 from __future__ import annotations
 
+import math
 from typing import Any
 
 from py_trees.common import Status
 
-from ..geometry import Pose2D
+from ..fields import Param
+from ..geometry import Pose2D, wrap_angle
 from ..team.port import PriorityWaypoint
 from .coverage_nodes import InspectRegion
 from .node_spec import register
 
 REGION = "region"
 TRACK = "track"
+MOVED, TURNED = 0.1, 0.1    # m, rad a teammate's pose estimate must change by to count as on the move (the
+                            # estimate of a standing robot still creeps as its drift correction settles)
 
 
 @register("VerifyTrack", "action")
@@ -74,19 +79,56 @@ class VerifyTrack(InspectRegion):
 @register("InspectRemaining", "action")
 class InspectRemaining(VerifyTrack):
     """After coverage, while objects are missing: visit the open inspection regions, then the unconfirmed
-    tracks, team-wide and claimed through the server, one after the other; SUCCESS when the server offers
-    none (or the mission's objects are confirmed), FAILURE when a visit's navigation fails."""
+    tracks, team-wide and claimed through the server, one after the other. With none on offer it holds still
+    and asks again every tick until no teammate has moved for ``settle`` s (nor has it waited that long):
+    SUCCESS then (or once the mission's objects are confirmed), FAILURE when a visit's navigation fails."""
 
+    PARAMS = {**InspectRegion.PARAMS,
+              "settle": Param("float", 10.0, "s without a teammate on the move (and of waiting) before a robot "
+                                             "with nothing on offer ends", minimum=0.0)}
     activity = "inspecting remaining"
     kinds = (REGION, TRACK)
+
+    def __init__(self, name: str, ctx: Any, look: float = 0.0, settle: float = 10.0):
+        super().__init__(name, ctx, look)
+        self.settle = float(settle)
+        self.waiting_since: float | None = None
+        self.mates: dict[str, tuple[Pose2D, float]] = {}   # teammate -> (pose when last on the move, when)
+
+    def initialise(self) -> None:
+        super().initialise()
+        self.waiting_since = None
+        self.mates = {}
 
     def update(self) -> Status:
         if self.ctx.server.done():
             return Status.SUCCESS
         return super().update()
 
+    def goal(self) -> Pose2D | None:
+        pose = super().goal()
+        if pose is not None:
+            self.waiting_since = None
+        return pose
+
     def on_no_goal(self) -> Status:
-        return Status.SUCCESS
+        now = self.ctx.clock.now()
+        if self.waiting_since is None:
+            self.waiting_since = now
+        moving = self._team_moved(now)
+        if now - self.waiting_since + 1e-9 >= self.settle and not moving:
+            return Status.SUCCESS
+        self.ctx.state = "waiting for work"
+        return Status.RUNNING
+
+    def _team_moved(self, now: float) -> bool:
+        """Whether a teammate's pose changed by MOVED / TURNED within the last ``settle`` s (first seen: now)."""
+        for mate, pose in self.ctx.server.teammate_poses(self.ctx.name).items():
+            last = self.mates.get(mate)
+            if last is None or (math.hypot(pose.x - last[0].x, pose.y - last[0].y) > MOVED
+                                or abs(wrap_angle(pose.yaw - last[0].yaw)) > TURNED):
+                self.mates[mate] = (pose, now)
+        return any(now - t + 1e-9 < self.settle for _pose, t in self.mates.values())
 
     def _inspected(self) -> Status:
         super()._inspected()

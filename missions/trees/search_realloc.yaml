@@ -1,7 +1,8 @@
 # yaml-language-server: $schema=../tree.schema.json
 # The tree of live_realloc (beyond the paper): search.yaml's, and when a robot's coverage is done while objects
 # are missing, it goes on to the team's open inspection regions and unconfirmed tracks (claimed through the
-# server, InspectRemaining) until none remain or the time limit, instead of sitting idle.
+# server, InspectRemaining) instead of sitting idle; with none on offer it waits for those a teammate still on
+# the move opens, and ends once the team has stood still 10 s (or at the time limit).
 include: [subtrees.yaml]
 root:
   Selector:

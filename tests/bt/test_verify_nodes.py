@@ -70,7 +70,11 @@ def test_inspect_remaining_takes_regions_then_tracks_until_none_remain(tmp_path)
     robot.current.succeed()
     root.tick_once()
     root.tick_once()
-    assert server.tracks_released == [("r1", "T2", True)] and root.status == Status.SUCCESS
+    assert server.tracks_released == [("r1", "T2", True)] and root.status == Status.RUNNING   # waits: settle
+    assert ctx.state == "waiting for work"
+    clock.advance(10.0)
+    root.tick_once()
+    assert root.status == Status.SUCCESS                               # none came: done
 
 
 def test_inspect_remaining_stops_once_the_objects_are_confirmed(tmp_path):
@@ -106,5 +110,60 @@ def test_after_coverage_the_robot_goes_on_to_open_claims(tmp_path):
     assert robot.goals[-1] == Pose2D(7, 0, 0) and root.status == Status.RUNNING
     robot.current.succeed()
     root.tick_once()
-    root.tick_once()                                                   # none left: done
+    root.tick_once()                                                   # none left: waiting
+    assert root.status == Status.RUNNING
+    clock.advance(10.0)
+    root.tick_once()                                                   # none came, no teammate moving: done
     assert server.released == [("r1", "R9", True)] and root.status == Status.SUCCESS
+
+
+def test_after_coverage_the_robot_waits_for_what_a_searching_teammate_opens(tmp_path):
+    """Coverage ends with nothing on offer while a teammate still drives: the robot waits, and goes to the
+    region the teammate's search opens later; it ends once the teammate has stood still ``settle`` s."""
+    root, robot, server, ctx, clock = make(tmp_path, AFTER_COVERAGE)
+    server.poses["r2"] = Pose2D(0, 5, 0)
+    root.tick_once()
+    robot.current.succeed()
+    root.tick_once()                                                   # coverage done, nothing on offer
+    assert root.status == Status.RUNNING and ctx.state == "waiting for work" and len(robot.goals) == 1
+    for k in range(1, 31):                                             # 30 s of the teammate searching on
+        clock.advance(1.0)
+        server.poses["r2"] = Pose2D(0.3 * k, 5, 0)
+        root.tick_once()
+        assert root.status == Status.RUNNING
+    server.region_offers.append(PriorityWaypoint("R5", Pose2D(6, 2, 0)))
+    root.tick_once()
+    assert robot.goals[-1] == Pose2D(6, 2, 0) and ctx.state == "inspecting remaining"
+    robot.current.succeed()
+    root.tick_once()
+    clock.advance(1.0)
+    root.tick_once()                                                   # looked: the region back, waiting again
+    assert server.released == [("r1", "R5", True)] and root.status == Status.RUNNING
+    server.poses["r2"] = Pose2D(9.05, 5, 0.05)                         # the teammate's estimate creeping: standing
+    clock.advance(9.0)
+    root.tick_once()
+    assert root.status == Status.RUNNING                               # 9 s of waiting: not settled yet
+    clock.advance(1.0)
+    root.tick_once()
+    assert root.status == Status.SUCCESS
+
+
+def test_after_coverage_a_track_not_yet_offered_is_waited_for(tmp_path):
+    """A lone robot's coverage ends just after it saw an unconfirmed track (the server offers a track only
+    once it went unseen for a while): the robot waits and verifies it instead of ending at once."""
+    root, robot, server, ctx, clock = make(tmp_path, AFTER_COVERAGE)
+    root.tick_once()
+    robot.current.succeed()
+    root.tick_once()
+    assert root.status == Status.RUNNING and robot.goals == [Pose2D(1, 0, 0)]
+    clock.advance(5.0)
+    server.track_offers.append(PriorityWaypoint("T7", Pose2D(2, 3, 0)))
+    root.tick_once()
+    assert robot.goals[-1] == Pose2D(2, 3, 0) and root.status == Status.RUNNING
+
+
+def test_inspect_remaining_with_no_settle_ends_at_once_when_none_is_offered(tmp_path):
+    root, robot, server, ctx, clock = make(tmp_path, "root: {InspectRemaining: {settle: 0}}")
+    server.poses["r2"] = Pose2D(0, 5, 0)
+    root.tick_once()
+    assert root.status == Status.SUCCESS and robot.goals == []
