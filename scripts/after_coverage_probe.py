@@ -3,7 +3,7 @@
 Runs a mission (default live_realloc) tick by tick on the given trials and records, for each robot whose
 coverage ends while objects are missing: when, what the server then holds open (inspection regions, unconfirmed
 tracks, and those old enough to be offered), what InspectRemaining did (visits, how it ended), and what opened
-later while the robot sat done. Prints one JSON line per trial and a tally.
+later while the robot sat done. Prints one JSON line per trial; ``--tally FILE...`` sums such lines up.
 
     python scripts/after_coverage_probe.py --world missions/apartment/world.yaml --ics 1,2 --target-sets 1
 """
@@ -80,14 +80,42 @@ def probe(mission_path: Path, world: Path | None, ic: int, ts: int, seed: int) -
             "robots": robots}
 
 
+def tally(files: list[Path]) -> dict[str, int]:
+    """Over the trials in probe output ``files``: the robots whose coverage ended with objects missing, what
+    the server held open for them then, and what opened while they sat done."""
+    out: Counter = Counter()
+    for f in files:
+        for line in f.read_text().splitlines():
+            trial = json.loads(line)
+            out["trials"] += 1
+            ends = [r for r in trial["robots"].values() if r["at_coverage_end"] is not None]
+            out["trials_with_a_coverage_end_objects_missing"] += bool(ends)
+            out["trials_failed"] += trial["found"] < trial["total"]
+            for r in ends:
+                start = r["at_coverage_end"]
+                out["coverage_ends_objects_missing"] += 1
+                out["ended_in_first_tick"] += r["after_coverage_ticks"] == 1 and start["status"] == "SUCCESS"
+                out["with_region_or_offerable_track_then"] += bool(start["regions_open"] or start["tracks_offerable"])
+                out["with_unconfirmed_track_then"] += bool(start["tracks_open"])
+                out["with_visits"] += bool(r["visits"])
+                out["visits"] += len(r["visits"])
+                later = r["max_open_while_done"]
+                out["offerable_work_while_done"] += bool(later.get("regions_open") or later.get("tracks_offerable"))
+    return dict(out)
+
+
 def main() -> None:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--tally", nargs="+", type=Path, help="sum up probe output files instead of running")
     p.add_argument("--mission", default="live_realloc")
     p.add_argument("--world", type=Path)
     p.add_argument("--ics", default="1")
     p.add_argument("--target-sets", default="1")
     p.add_argument("--seed", type=int, default=0)
     a = p.parse_args()
+    if a.tally:
+        print(json.dumps(tally(a.tally), indent=1))
+        return
     path = shipped_missions().get(a.mission, Path(a.mission))
     for ic in map(int, a.ics.split(",")):
         for ts in map(int, a.target_sets.split(",")):
