@@ -81,7 +81,8 @@ class InspectRemaining(VerifyTrack):
     """After coverage, while objects are missing: visit the open inspection regions, then the unconfirmed
     tracks, team-wide and claimed through the server, one after the other. With none on offer it holds still
     and asks again every tick until no teammate has moved for ``settle`` s (nor has it waited that long):
-    SUCCESS then (or once the mission's objects are confirmed), FAILURE when a visit's navigation fails."""
+    SUCCESS then, or when the server hands the robot a new plan while it waits (reallocation: the tree covers
+    it next), or once the mission's objects are confirmed; FAILURE when a visit's navigation fails."""
 
     PARAMS = {**InspectRegion.PARAMS,
               "settle": Param("float", 10.0, "s without a teammate on the move (and of waiting) before a robot "
@@ -94,11 +95,13 @@ class InspectRemaining(VerifyTrack):
         self.settle = float(settle)
         self.waiting_since: float | None = None
         self.mates: dict[str, tuple[Pose2D, float]] = {}   # teammate -> (pose when last on the move, when)
+        self.plan_version: int | None = None
 
     def initialise(self) -> None:
         super().initialise()
         self.waiting_since = None
         self.mates = {}
+        self.plan_version = self.ctx.server.plan_version(self.ctx.name)
 
     def update(self) -> Status:
         if self.ctx.server.done():
@@ -112,6 +115,8 @@ class InspectRemaining(VerifyTrack):
         return pose
 
     def on_no_goal(self) -> Status:
+        if self.ctx.server.plan_version(self.ctx.name) != self.plan_version:
+            return Status.SUCCESS           # reallocated work: coverage again
         now = self.ctx.clock.now()
         if self.waiting_since is None:
             self.waiting_since = now

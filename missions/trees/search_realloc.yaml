@@ -2,7 +2,8 @@
 # The tree of live_realloc (beyond the paper): search.yaml's, and when a robot's coverage is done while objects
 # are missing, it goes on to the team's open inspection regions and unconfirmed tracks (claimed through the
 # server, InspectRemaining) instead of sitting idle; with none on offer it waits for those a teammate still on
-# the move opens, and ends once the team has stood still 10 s (or at the time limit).
+# the move opens, and ends once the team has stood still 10 s (or at the time limit); a plan the server
+# reallocates to it meanwhile is covered next.
 include: [subtrees.yaml]
 root:
   Selector:
@@ -32,5 +33,11 @@ root:
                                   - FollowCoverage:
                                       skip_after_failures: 2
                             - InspectRemaining: {look: 1.0}
+                            - Preempt:                 # a plan reallocated while it waited (else done at once)
+                                name: InspectOrCoverAgain
+                                children:
+                                  - Subtree: {tree: LookAgain}
+                                  - FollowCoverage:
+                                      skip_after_failures: 2
                   - Subtree: {tree: Recoveries}
       - ReportFailure

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import textwrap
+from pathlib import Path
 
 from py_trees.common import Status
 
@@ -14,6 +15,8 @@ from live_bt.mission.tree_spec import build_tree, load_tree_file
 from live_bt.robot import FailureReason, NavStatus
 from live_bt.team.port import PriorityWaypoint
 from live_bt.testing.fakes import FakeRobot, FakeServer
+
+ROOT = Path(__file__).resolve().parents[2]
 
 
 def make(tmp_path, tree_yaml: str, waypoints=((1, 0, 0),)):
@@ -167,3 +170,23 @@ def test_inspect_remaining_with_no_settle_ends_at_once_when_none_is_offered(tmp_
     server.poses["r2"] = Pose2D(0, 5, 0)
     root.tick_once()
     assert root.status == Status.SUCCESS and robot.goals == []
+
+
+def test_the_shipped_tree_covers_a_plan_reallocated_while_it_waits(tmp_path):
+    """live_realloc's tree: coverage done, the robot waits for work; a teammate fails and the server hands this
+    robot a new plan: it drives that plan next (the runtime resumes only a finished tree on a new plan)."""
+    clock = SimClock()
+    robot = FakeRobot("r1", clock)
+    server = FakeServer()
+    server.set_plan("r1", [(1, 0, 0)])
+    server.poses["r2"] = Pose2D(0, 5, 0)
+    ctx = RobotContext("r1", robot, clock, WaypointManager(10.0), server)
+    root = build_tree(load_tree_file(ROOT / "missions" / "trees" / "search_realloc.yaml"), ctx)
+    for _ in range(30):                                                # 3 s: drive the 1 m plan, then wait
+        clock.advance(0.1)
+        root.tick_once()
+    assert robot.goals == [Pose2D(1, 0, 0)] and root.status == Status.RUNNING and ctx.state == "waiting for work"
+    server.set_plan("r1", [(3, 0, 0), (3, 2, 0)])                      # reallocated: the teammate is out
+    clock.advance(0.1)
+    root.tick_once()
+    assert robot.goals[-1] == Pose2D(3, 0, 0) and ctx.state == "covering"
