@@ -33,6 +33,7 @@ class GeodesicGraph:
         self.n = len(rows)
         self._edges = None
         self._labels = None
+        self._moves: np.ndarray | None = None
 
     def edges(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(source, target, length m) of every directed edge, built on first use (the oracle's Dijkstra)."""
@@ -70,10 +71,13 @@ class GeodesicGraph:
         on the shortest paths to the targets (a search stops once it has settled every target)."""
         sources = np.asarray(sources, dtype=np.int64).reshape(-1)
         targets = np.arange(self.n) if targets is None else np.asarray(targets, dtype=np.int64).reshape(-1)
-        h, w = self.mask.shape
-        padded = np.zeros((h + 2, w + 2), dtype=np.bool_)   # a blocked border: no bounds checks in the search
-        padded[1:-1, 1:-1] = self.mask
-        di, preds = _dial_many(padded.ravel(), w + 2, self._padded_flat(sources), self._padded_flat(targets))
+        if self._moves is None:
+            h, w = self.mask.shape
+            padded = np.zeros((h + 2, w + 2), dtype=np.bool_)   # a blocked border: no bounds checks in the search
+            padded[1:-1, 1:-1] = self.mask
+            self._moves = _moves(padded.ravel(), w + 2)
+        di, preds = _dial_many(self._moves, self.mask.shape[1] + 2, self._padded_flat(sources),
+                               self._padded_flat(targets))
         d = np.where(di >= 0, di * (self.resolution / _UNIT), np.inf)
         return d, list(preds)
 
@@ -145,36 +149,63 @@ def _shifted_pair(m: np.ndarray, dr: int, dc: int) -> np.ndarray:
 _UNIT = 70   # one cell step in integer distance units; a diagonal is 99 (99 / 70 = 1.41429)
 _DIAG = 99
 _NB = 100    # bucket ring size: more than the largest edge weight
+_DR = (-1, -1, -1, 0, 0, 1, 1, 1)  # the 8 neighbours, in the order they are relaxed
+_DC = (-1, 0, 1, -1, 1, -1, 0, 1)
 
 
 @numba.njit(cache=True)
-def _dial_many(mask, w, sources, targets):
-    """Dial's bucket Dijkstra on the 8-connected grid ``mask`` (flat, rows of ``w`` cells, its border blocked)
-    from each flat cell ``sources[i]``.
+def _moves(mask, w):
+    """Per flat cell of ``mask`` (rows of ``w`` cells, its border blocked): bit k set when the step to
+    neighbour k (_DR[k], _DC[k]) is allowed (to a free cell, a diagonal only round two free sides)."""
+    n = mask.shape[0]
+    out = np.zeros(n, dtype=np.uint8)
+    for u in range(w, n - w):
+        if not mask[u]:
+            continue
+        b = 0
+        for k in range(8):
+            dr, dc = _DR[k], _DC[k]
+            if not mask[u + dr * w + dc]:
+                continue
+            if dr != 0 and dc != 0 and not (mask[u + dr * w] and mask[u + dc]):
+                continue
+            b |= 1 << k
+        out[u] = b
+    return out
+
+
+@numba.njit(cache=True)
+def _dial_many(moves, w, sources, targets):
+    """Dial's bucket Dijkstra on the 8-connected grid whose allowed steps are ``moves`` (``_moves``: flat,
+    rows of ``w`` cells) from each flat cell ``sources[i]``.
 
     Returns integer distances (S, T) to the flat cells ``targets`` (-1 unreachable) and flat predecessor
-    trees (S, cells; -1 at the root and where unreached). Entry buffers are shared by all sources. A search
-    stops when every target is settled: what it has not settled lies on no shortest path to a target.
+    trees (S, cells; -1 at the root and where unreached). Entry buffers are shared by all sources; an entry
+    in the bucket being emptied was pushed at the bucket's distance (the ring is longer than any step), so
+    it is stale when its node's distance is less. A search stops when every target is settled: what it has
+    not settled lies on no shortest path to a target.
     """
-    n = mask.shape[0]
+    n = moves.shape[0]
     s_count = sources.shape[0]
-    inf = np.int64(1) << 60
+    inf = np.int32(2 ** 31 - 1)
     out = np.full((s_count, targets.shape[0]), -1, dtype=np.int64)
     preds = np.full((s_count, n), -1, dtype=np.int32)
-    dist = np.empty(n, dtype=np.int64)
+    dist = np.empty(n, dtype=np.int32)
     cap = 8 * n + 16
     e_node = np.empty(cap, dtype=np.int32)
     e_next = np.empty(cap, dtype=np.int32)
-    e_dist = np.empty(cap, dtype=np.int64)
     head = np.empty(_NB, dtype=np.int32)
-    drs = (-1, -1, -1, 0, 0, 1, 1, 1)
-    dcs = (-1, 0, 1, -1, 1, -1, 0, 1)
+    off = np.empty(8, dtype=np.int64)
+    step = np.empty(8, dtype=np.int32)
+    for k in range(8):
+        off[k] = _DR[k] * w + _DC[k]
+        step[k] = _DIAG if (_DR[k] != 0 and _DC[k] != 0) else _UNIT
     is_target = np.zeros(n, dtype=np.bool_)
     for t in range(targets.shape[0]):
         is_target[targets[t]] = True
     n_targets = 0
     for i in range(n):
-        if is_target[i] and mask[i]:
+        if is_target[i] and moves[i] != 0:
             n_targets += 1
     for s in range(s_count):
         pred = preds[s]
@@ -184,7 +215,6 @@ def _dial_many(mask, w, sources, targets):
         dist[src] = 0
         e_node[0] = src
         e_next[0] = -1
-        e_dist[0] = 0
         head[0] = 0
         used = 1
         cur = 0
@@ -200,31 +230,24 @@ def _dial_many(mask, w, sources, targets):
             empty_run = 0
             head[b] = e_next[e]
             u = e_node[e]
-            du = e_dist[e]
-            if du != dist[u]:
+            if dist[u] != cur:
                 continue
             if is_target[u]:
                 left -= 1
+            m = moves[u]
             for k in range(8):
-                v = u + drs[k] * w + dcs[k]
-                if not mask[v]:
-                    continue
-                if drs[k] != 0 and dcs[k] != 0:
-                    if not (mask[u + drs[k] * w] and mask[u + dcs[k]]):
-                        continue
-                    nd = du + _DIAG
-                else:
-                    nd = du + _UNIT
-                if nd < dist[v]:
-                    dist[v] = nd
-                    pred[v] = u
-                    if used < cap:
-                        bb = nd % _NB
-                        e_node[used] = v
-                        e_dist[used] = nd
-                        e_next[used] = head[bb]
-                        head[bb] = used
-                        used += 1
+                if m & (1 << k):
+                    v = u + off[k]
+                    nd = cur + step[k]
+                    if nd < dist[v]:
+                        dist[v] = nd
+                        pred[v] = u
+                        if used < cap:
+                            bb = nd % _NB
+                            e_node[used] = v
+                            e_next[used] = head[bb]
+                            head[bb] = used
+                            used += 1
         for t in range(targets.shape[0]):
             d = dist[targets[t]]
             if d < inf:

@@ -99,48 +99,73 @@ def shortcut_path(mask: np.ndarray, rc_path: np.ndarray) -> np.ndarray:
 
 
 @numba.njit(cache=True)
-def _sector_kernel(blocked, sensors, headings, half, depth, n_rays):
-    h, w = blocked.shape
-    n = sensors.shape[0]
+def _sector_fan(headings, half, depth, n_rays):
+    """The cells every ray of each heading's triangle marches through, as offsets from a sensor at a cell
+    centre: (dr, dc, inside triangle) per entry, rays in order, a repeated cell kept once (it tests the same);
+    ``ptr[k, a]`` is where ray ``a`` of heading ``k`` starts. Sensors at cell centres all share this fan."""
     k_count = headings.shape[0]
-    counts = np.zeros(n * k_count, dtype=np.int64)
-    cap = int(depth * depth * math.tan(half) * 1.3) + int(4 * depth) + 16
-    out = np.empty((n * k_count, cap), dtype=np.int32)
-    stamp = np.full(h * w, -1, dtype=np.int64)
     max_t = depth / math.cos(half)
     tan_half = math.tan(half)
     steps = int(max_t * 2.0) + 1
+    size = k_count * n_rays * (steps + 1)
+    dr_out = np.empty(size, dtype=np.int64)
+    dc_out = np.empty(size, dtype=np.int64)
+    inside = np.empty(size, dtype=np.bool_)
+    ptr = np.empty((k_count, n_rays + 1), dtype=np.int64)
+    m = 0
+    for kk in range(k_count):
+        ch = math.cos(headings[kk])
+        sh = math.sin(headings[kk])
+        for a in range(n_rays):
+            ptr[kk, a] = m
+            off = -half + 2.0 * half * a / (n_rays - 1)
+            th = headings[kk] + off
+            reach = depth / math.cos(off)  # the ray ends on the triangle's far edge
+            dr = math.sin(th) * 0.5
+            dc = math.cos(th) * 0.5
+            first = m
+            for i in range(steps + 1):
+                if 0.5 * i > reach:
+                    break
+                ri = int(math.floor(0.5 + dr * i))
+                ci = int(math.floor(0.5 + dc * i))
+                if m > first and dr_out[m - 1] == ri and dc_out[m - 1] == ci:
+                    continue
+                dr_out[m] = ri
+                dc_out[m] = ci
+                along = ci * ch + ri * sh  # only cells whose centre is inside the triangle count
+                lat = -ci * sh + ri * ch
+                inside[m] = along <= depth and abs(lat) <= along * tan_half + 1e-9
+                m += 1
+        ptr[kk, n_rays] = m
+    return dr_out[:m], dc_out[:m], inside[:m], ptr
+
+
+@numba.njit(cache=True)
+def _sector_kernel(blocked, cells, dr, dc, inside, ptr, cap):
+    """Flat cells seen in each (sensor cell, heading) triangle, walking the shared fan from each sensor."""
+    h, w = blocked.shape
+    n = cells.shape[0]
+    k_count = ptr.shape[0]
+    n_rays = ptr.shape[1] - 1
+    counts = np.zeros(n * k_count, dtype=np.int64)
+    out = np.empty((n * k_count, cap), dtype=np.int32)
+    stamp = np.full(h * w, -1, dtype=np.int64)
     for s in range(n):
-        r0 = sensors[s, 0]
-        c0 = sensors[s, 1]
+        r0 = cells[s, 0]
+        c0 = cells[s, 1]
         for kk in range(k_count):
             sid = s * k_count + kk
-            ch = math.cos(headings[kk])
-            sh = math.sin(headings[kk])
             k = 0
             for a in range(n_rays):
-                off = -half + 2.0 * half * a / (n_rays - 1)
-                th = headings[kk] + off
-                reach = depth / math.cos(off)  # the ray ends on the triangle's far edge
-                dr = math.sin(th) * 0.5
-                dc = math.cos(th) * 0.5
-                for i in range(steps + 1):
-                    if 0.5 * i > reach:
-                        break
-                    rr = r0 + dr * i
-                    cc = c0 + dc * i
-                    ri = int(math.floor(rr))
-                    ci = int(math.floor(cc))
+                for e in range(ptr[kk, a], ptr[kk, a + 1]):
+                    ri = r0 + dr[e]
+                    ci = c0 + dc[e]
                     if ri < 0 or ri >= h or ci < 0 or ci >= w or blocked[ri, ci]:
                         break
-                    idx = ri * w + ci
-                    if stamp[idx] != sid:
-                        # only cells whose centre is inside the triangle count
-                        yr = ri + 0.5 - r0
-                        xc = ci + 0.5 - c0
-                        along = xc * ch + yr * sh
-                        lat = -xc * sh + yr * ch
-                        if along <= depth and abs(lat) <= along * tan_half + 1e-9:
+                    if inside[e]:
+                        idx = ri * w + ci
+                        if stamp[idx] != sid:
                             stamp[idx] = sid
                             if k < cap:
                                 out[sid, k] = idx
@@ -149,18 +174,41 @@ def _sector_kernel(blocked, sensors, headings, half, depth, n_rays):
     return out, counts
 
 
-def visible_sector_cells(blocked: np.ndarray, sensors_rc: np.ndarray, headings: np.ndarray, hfov: float,
-                         depth_cells: float) -> list[np.ndarray]:
+def visible_sector_cells(blocked: np.ndarray, cells_rc: np.ndarray, headings: np.ndarray, hfov: float,
+                         depth_cells: float) -> tuple[np.ndarray, np.ndarray]:
     """Cells in line of sight inside the camera triangle (apex angle ``hfov``, depth ``depth_cells`` along
-    the heading) of every (sensor, heading) pair, sensor-major: index = sensor * len(headings) + k."""
-    sensors = np.ascontiguousarray(np.asarray(sensors_rc, dtype=np.float64).reshape(-1, 2))
+    the heading) of every (sensor, heading) pair, the sensors at the centres of ``cells_rc`` (N, 2 integer
+    row, col), sensor-major (set = sensor * len(headings) + k), as the CSR pair (indptr, indices). Rays march
+    in half-cell steps (as ``visible_cells``'s), ``n_rays`` of them spread evenly over the apex angle."""
+    cells = np.ascontiguousarray(np.asarray(cells_rc, dtype=np.int64).reshape(-1, 2))
     heads = np.ascontiguousarray(np.asarray(headings, dtype=np.float64).reshape(-1))
     half = 0.5 * float(hfov)
-    side = depth_cells / math.cos(half)
+    depth = float(depth_cells)
+    side = depth / math.cos(half)
     n_rays = max(8, int(math.ceil(2.0 * half * (side + 1.0) * 1.5)))
-    out, counts = _sector_kernel(np.ascontiguousarray(blocked, dtype=np.bool_), sensors, heads, half,
-                                 float(depth_cells), n_rays)
-    return [out[i, : counts[i]].copy() for i in range(len(counts))]
+    cap = int(depth * depth * math.tan(half) * 1.3) + int(4 * depth) + 16
+    dr, dc, inside, ptr = _sector_fan(heads, half, depth, n_rays)
+    out, counts = _sector_kernel(np.ascontiguousarray(blocked, dtype=np.bool_), cells, dr, dc, inside, ptr, cap)
+    return _csr(out, counts)
+
+
+def split_sets(sets: tuple[np.ndarray, np.ndarray]) -> list[np.ndarray]:
+    """The sets of a CSR pair (indptr, indices) as a list of arrays."""
+    indptr, indices = sets
+    return [indices[indptr[i]:indptr[i + 1]] for i in range(len(indptr) - 1)]
+
+
+@numba.njit(cache=True)
+def _csr(out, counts):
+    """A kernel's padded rows (sets, cap) with their lengths as the pair (indptr, indices), row by row."""
+    m = counts.shape[0]
+    indptr = np.zeros(m + 1, dtype=np.int64)
+    for i in range(m):
+        indptr[i + 1] = indptr[i] + counts[i]
+    indices = np.empty(indptr[m], dtype=out.dtype)
+    for i in range(m):
+        indices[indptr[i]:indptr[i + 1]] = out[i, : counts[i]]
+    return indptr, indices
 
 
 @numba.njit(cache=True)

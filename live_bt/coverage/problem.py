@@ -24,7 +24,8 @@ from .team import RobotPlan, RobotSpec, validate_team
 
 @dataclass
 class Problem:
-    """Planning grid, team, one geodesic graph per footprint radius, each robot's start node and reach."""
+    """Planning grid, team, one geodesic graph per footprint radius (radii with equal inflated maps share one),
+    each robot's start node and reach."""
 
     pg: PlanningGrid
     team: list[RobotSpec]
@@ -85,7 +86,9 @@ def build_problem(grid, team, observed=None, resolution: float | None = None, sn
     for r in team:
         k = _key(r.footprint_radius)
         if k not in graphs:
-            graphs[k] = GeodesicGraph(pg.inflated_free(r.footprint_radius), pg.resolution)
+            mask = pg.inflated_free(r.footprint_radius)
+            same = [g for g in graphs.values() if np.array_equal(g.mask, mask)]  # radii a cell apart or less
+            graphs[k] = same[0] if same else GeodesicGraph(mask, pg.resolution)
     start_node, reach = {}, {}
     body = np.zeros(pg.shape, dtype=bool)
     notes = []
@@ -155,12 +158,12 @@ def leg_tables(prob: Problem, point_cells: np.ndarray) -> dict[str, LegTable]:
     """Distances start -> points and points -> points for every robot (inf where unreachable)."""
     point_cells = np.asarray(point_cells, dtype=np.int64).reshape(-1, 2)
     out: dict[str, LegTable] = {}
-    by_graph: dict[float, list[RobotSpec]] = {}
+    by_graph: dict[int, list[RobotSpec]] = {}   # radii whose inflated maps are equal share one graph
     for r in prob.team:
-        by_graph.setdefault(_key(r.footprint_radius), []).append(r)
+        by_graph.setdefault(id(prob.graph_of(r)), []).append(r)
     n = len(point_cells)
-    for k, robots in by_graph.items():
-        g = prob.graphs[k]
+    for robots in by_graph.values():
+        g = prob.graph_of(robots[0])
         nodes = g.nodes_at(point_cells[:, 0], point_cells[:, 1]) if n else np.zeros(0, np.int64)
         sources = sorted({int(v) for v in nodes if v >= 0} | {prob.start_node[r.name] for r in robots})
         safe = np.where(nodes >= 0, nodes, 0)

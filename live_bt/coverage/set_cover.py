@@ -11,32 +11,53 @@ import numba
 import numpy as np
 
 
-def greedy_set_cover(sets: list[np.ndarray], universe: np.ndarray, costs: np.ndarray | None = None,
+def greedy_set_cover(sets, universe: np.ndarray, costs: np.ndarray | None = None,
                      goal: float = 1.0, min_gain: int = 1) -> list[int]:
     """Indices of chosen sets covering at least ``goal`` of the coverable part of ``universe``.
 
-    ``sets`` hold flat cell indices; ``universe`` is a flat bool mask of cells to cover. Sets adding fewer
-    than ``min_gain`` new cells are never taken.
+    ``sets`` hold flat cell indices: a list of arrays, or the pair (indptr, indices) of all sets in CSR form
+    (what the line-of-sight kernels give, without splitting them); ``universe`` is a flat bool mask of cells
+    to cover. Sets adding fewer than ``min_gain`` new cells are never taken.
     """
     need = np.asarray(universe, dtype=bool).copy()
-    costs = np.ones(len(sets)) if costs is None else np.asarray(costs, dtype=np.float64)
-    if not sets:
+    if isinstance(sets, tuple):
+        indptr, indices = np.asarray(sets[0], dtype=np.int64), np.asarray(sets[1])
+    else:
+        lens = np.array([len(s) for s in sets], dtype=np.int64)
+        indptr = np.concatenate([[0], np.cumsum(lens)]).astype(np.int64)
+        indices = np.concatenate(sets) if indptr[-1] else np.zeros(0, np.int64)
+    m = len(indptr) - 1
+    costs = np.ones(m) if costs is None else np.asarray(costs, dtype=np.float64)
+    if m <= 0:
         return []
-    lens = np.array([len(s) for s in sets], dtype=np.int64)
-    indptr = np.concatenate([[0], np.cumsum(lens)]).astype(np.int64)
-    indices = np.concatenate(sets).astype(np.int64) if indptr[-1] else np.zeros(0, np.int64)
-    keep = need[indices]  # only cells still to cover matter
-    seg = np.repeat(np.arange(len(sets)), lens)
-    indices = indices[keep]
-    indptr = np.concatenate([[0], np.cumsum(np.bincount(seg[keep], minlength=len(sets)))]).astype(np.int64)
-    coverable = np.zeros_like(need)
-    coverable[indices] = True
-    total = int(coverable.sum())
+    indptr, indices, total = _still_needed(indptr, indices, need)
     if total == 0:
         return []
     stop_at = total - int(np.floor((1.0 - goal) * total + 1e-9))
     chosen = _lazy_greedy(indptr, indices, costs, need, stop_at, min_gain)
     return _drop_redundant(indptr, indices, list(chosen), need.size)
+
+
+@numba.njit(cache=True)
+def _still_needed(indptr, indices, need):
+    """The sets cut to the cells still to cover (only those matter), and how many cells some set covers."""
+    m = indptr.shape[0] - 1
+    out_ptr = np.zeros(m + 1, dtype=np.int64)
+    out = np.empty(indptr[m] - indptr[0], dtype=np.int64)
+    coverable = np.zeros(need.shape[0], dtype=np.bool_)
+    k = 0
+    total = 0
+    for i in range(m):
+        for p in range(indptr[i], indptr[i + 1]):
+            c = indices[p]
+            if need[c]:
+                out[k] = c
+                k += 1
+                if not coverable[c]:
+                    coverable[c] = True
+                    total += 1
+        out_ptr[i + 1] = k
+    return out_ptr, out[:k], total
 
 
 @numba.njit(cache=True)

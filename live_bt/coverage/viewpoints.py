@@ -56,12 +56,13 @@ def lidar_sets(pg: PlanningGrid, cells: np.ndarray, radius: float) -> list[np.nd
 
 
 def camera_sets(pg: PlanningGrid, cells: np.ndarray, headings: np.ndarray, hfov: float,
-                max_range: float) -> tuple[list[np.ndarray], np.ndarray, np.ndarray]:
+                max_range: float) -> tuple[tuple[np.ndarray, np.ndarray], np.ndarray, np.ndarray]:
     """Camera-triangle cell sets for every (candidate cell, heading) pair.
 
-    Returns the sets and, per set, the candidate index and the heading.
+    Returns the sets (CSR pair indptr, indices: los.visible_sector_cells) and, per set, the candidate index
+    and the heading.
     """
-    sets = visible_sector_cells(pg.blocked, cells + 0.5, headings, hfov, max_range / pg.resolution)
+    sets = visible_sector_cells(pg.blocked, cells, headings, hfov, max_range / pg.resolution)
     owner = np.repeat(np.arange(len(cells), dtype=np.int64), len(headings))
     yaw = np.tile(np.asarray(headings, dtype=float), len(cells))
     return sets, owner, yaw
