@@ -274,18 +274,16 @@ def _rebalance(routes, start_costs, costs, speeds, max_moves: int = 200) -> bool
 
 def _best_open_path(tour, start, cost) -> list[int]:
     """The rotation and direction of a closed tour that is shortest as an open path from the start."""
-    n = len(tour)
     edge = cost[tour, np.roll(tour, -1)]
     total = edge.sum()
-    best, best_path = np.inf, list(tour)
-    for i in range(n):  # drop edge (i, i+1): path from tour[i+1] forward round to tour[i], or reversed
-        length = total - edge[i]
-        first, last = tour[(i + 1) % n], tour[i]
-        for entry, order in ((first, np.roll(tour, -(i + 1))), (last, np.roll(tour, -(i + 1))[::-1])):
-            c = start[entry] + length
-            if c < best:
-                best, best_path = c, list(order)
-    return best_path
+    # dropping edge (i, i+1) leaves the path from tour[i+1] forward round to tour[i], or that path reversed
+    length = total - edge
+    both = np.stack([start[np.roll(tour, -1)] + length, start[tour] + length], axis=1).ravel()
+    k = int(np.argmin(both))   # the first least, in the order (i, forward), (i, reversed), (i + 1, forward), ...
+    if not both[k] < np.inf:
+        return list(tour)
+    order = np.roll(tour, -(k // 2 + 1))
+    return list(order if k % 2 == 0 else order[::-1])
 
 
 def _best_two_split(tour, start_costs, costs, speeds) -> list[list[int]]:

@@ -38,15 +38,18 @@ def sample_positions(region: np.ndarray, spacing_cells: float, rng: np.random.Ge
             dist = ndimage.distance_transform_edt(~seeds)
             ok &= dist[gr, gc] > gap
         seeds[gr[ok], gc[ok]] = True
-    for _ in range(20):
-        if not region.any():
-            break
+    if region.any():
         dist = ndimage.distance_transform_edt(~seeds) if seeds.any() else np.full(region.shape, np.inf)
         dist = np.where(region, dist, -1.0)
-        k = int(np.argmax(dist))
-        if dist.flat[k] <= gap:
-            break
-        seeds.flat[k] = True
+        rr, cc = np.nonzero(region)
+        for _ in range(20):
+            k = int(np.argmax(dist))
+            if dist.flat[k] <= gap:
+                break
+            seeds.flat[k] = True
+            kr, kc = divmod(k, w)  # the new seed's distances: what the transform gives, sqrt(dr^2 + dc^2)
+            near = np.sqrt((rr - kr).astype(np.float64) ** 2 + (cc - kc).astype(np.float64) ** 2)
+            dist[rr, cc] = np.minimum(dist[rr, cc], near)
     return np.argwhere(seeds).astype(np.int64).reshape(-1, 2)
 
 
