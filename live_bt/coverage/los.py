@@ -63,6 +63,109 @@ def visible_cells(blocked: np.ndarray, sensors_rc: np.ndarray, radius_cells: flo
 
 
 @numba.njit(cache=True)
+def _near_integer(v):
+    """True when ``v`` is within 1e-9 of an integer: where floor() may round differently once a sensor's
+    coordinate is added (its last bits), so the kernel marches that step as the plain ray march does."""
+    return abs(v - math.floor(v + 0.5)) < 1e-9
+
+
+@numba.njit(cache=True)
+def _disc_fan(radius, n_rays):
+    """The steps every ray of the range disc marches through, as offsets from a sensor at a cell centre, rays
+    in order; ray ``a`` is entries ``ptr[a]`` to ``ptr[a + 1]``. A step whose cell repeats the one before is
+    left out (it tests the same). A step on the range circle or on a cell border within rounding keeps its
+    float offsets (fr, fc) and is marked ``exact``: the kernel tests it from the sensor's own coordinates."""
+    steps = int(radius * 2.0) + 1
+    size = n_rays * (steps + 1)
+    dr_out = np.empty(size, dtype=np.int64)
+    dc_out = np.empty(size, dtype=np.int64)
+    fr_out = np.empty(size)
+    fc_out = np.empty(size)
+    exact = np.empty(size, dtype=np.bool_)
+    ptr = np.empty(n_rays + 1, dtype=np.int64)
+    r2 = radius * radius
+    tol = 1e-6 * max(1.0, r2)
+    m = 0
+    for a in range(n_rays):
+        ptr[a] = m
+        th = 2.0 * math.pi * a / n_rays
+        dr = math.sin(th) * 0.5
+        dc = math.cos(th) * 0.5
+        first = m
+        for i in range(steps + 1):
+            fr = dr * i
+            fc = dc * i
+            d2 = fr * fr + fc * fc
+            if d2 > r2 + tol:
+                break
+            ex = d2 >= r2 - tol or _near_integer(0.5 + fr) or _near_integer(0.5 + fc)
+            ri = int(math.floor(0.5 + fr))
+            ci = int(math.floor(0.5 + fc))
+            if not ex and m > first and not exact[m - 1] and dr_out[m - 1] == ri and dc_out[m - 1] == ci:
+                continue
+            dr_out[m] = ri
+            dc_out[m] = ci
+            fr_out[m] = fr
+            fc_out[m] = fc
+            exact[m] = ex
+            m += 1
+    ptr[n_rays] = m
+    return dr_out[:m], dc_out[:m], fr_out[:m], fc_out[:m], exact[:m], ptr
+
+
+@numba.njit(cache=True)
+def _disc_kernel(blocked, cells, dr, dc, fr, fc, exact, ptr, radius, cap):
+    """visible_cells_at_centres' kernel: the shared disc fan walked from each sensor cell."""
+    h, w = blocked.shape
+    n = cells.shape[0]
+    n_rays = ptr.shape[0] - 1
+    out = np.empty((n, cap), dtype=np.int32)
+    counts = np.zeros(n, dtype=np.int64)
+    stamp = np.full(h * w, -1, dtype=np.int64)
+    for s in range(n):
+        r0 = cells[s, 0]
+        c0 = cells[s, 1]
+        rs = r0 + 0.5
+        cs = c0 + 0.5
+        k = 0
+        for a in range(n_rays):
+            for e in range(ptr[a], ptr[a + 1]):
+                if exact[e]:
+                    rr = rs + fr[e]
+                    cc = cs + fc[e]
+                    ri = int(math.floor(rr))
+                    ci = int(math.floor(cc))
+                else:
+                    ri = r0 + dr[e]
+                    ci = c0 + dc[e]
+                if ri < 0 or ri >= h or ci < 0 or ci >= w or blocked[ri, ci]:
+                    break
+                if exact[e] and (rr - rs) ** 2 + (cc - cs) ** 2 > radius * radius:
+                    break
+                idx = ri * w + ci
+                if stamp[idx] != s:
+                    stamp[idx] = s
+                    if k < cap:
+                        out[s, k] = idx
+                        k += 1
+        counts[s] = k
+    return out, counts
+
+
+def visible_cells_at_centres(blocked: np.ndarray, cells_rc: np.ndarray, radius_cells: float) -> list[np.ndarray]:
+    """``visible_cells`` of sensors at the centres of the cells ``cells_rc`` (N, 2 integer row, col), the same
+    cells in the same order, from one fan of ray steps that every sensor shares."""
+    cells = np.ascontiguousarray(np.asarray(cells_rc, dtype=np.int64).reshape(-1, 2))
+    radius = float(radius_cells)
+    n_rays = max(16, int(math.ceil(2.0 * math.pi * (radius + 1.0) * 1.5)))
+    cap = int(math.pi * (radius + 2.0) ** 2) + 8
+    dr, dc, fr, fc, exact, ptr = _disc_fan(radius, n_rays)
+    out, counts = _disc_kernel(np.ascontiguousarray(blocked, dtype=np.bool_), cells, dr, dc, fr, fc, exact, ptr,
+                               radius, cap)
+    return [out[i, : counts[i]].copy() for i in range(len(cells))]
+
+
+@numba.njit(cache=True)
 def _segment_free(mask, r0, c0, r1, c1):
     n = int(max(abs(r1 - r0), abs(c1 - c0)) * 3.0) + 1
     for i in range(n + 1):
@@ -99,10 +202,19 @@ def shortcut_path(mask: np.ndarray, rc_path: np.ndarray) -> np.ndarray:
 
 
 @numba.njit(cache=True)
+def _in_triangle(yr, xc, ch, sh, depth, tan_half):
+    """Whether a cell centre (``yr``, ``xc`` cells from the sensor) lies inside the camera triangle."""
+    along = xc * ch + yr * sh
+    lat = -xc * sh + yr * ch
+    return along <= depth and abs(lat) <= along * tan_half + 1e-9
+
+
+@numba.njit(cache=True)
 def _sector_fan(headings, half, depth, n_rays):
-    """The cells every ray of each heading's triangle marches through, as offsets from a sensor at a cell
-    centre: (dr, dc, inside triangle) per entry, rays in order, a repeated cell kept once (it tests the same);
-    ``ptr[k, a]`` is where ray ``a`` of heading ``k`` starts. Sensors at cell centres all share this fan."""
+    """The steps every ray of each heading's triangle marches through, as offsets from a sensor at a cell
+    centre (dr, dc, inside the triangle), rays in order; ``ptr[k, a]`` is where ray ``a`` of heading ``k``
+    starts. A step whose cell repeats the one before is left out (it tests the same); a step on a cell border
+    within rounding keeps its float offsets (fr, fc) and is marked ``exact`` (see _disc_fan)."""
     k_count = headings.shape[0]
     max_t = depth / math.cos(half)
     tan_half = math.tan(half)
@@ -110,7 +222,10 @@ def _sector_fan(headings, half, depth, n_rays):
     size = k_count * n_rays * (steps + 1)
     dr_out = np.empty(size, dtype=np.int64)
     dc_out = np.empty(size, dtype=np.int64)
+    fr_out = np.empty(size)
+    fc_out = np.empty(size)
     inside = np.empty(size, dtype=np.bool_)
+    exact = np.empty(size, dtype=np.bool_)
     ptr = np.empty((k_count, n_rays + 1), dtype=np.int64)
     m = 0
     for kk in range(k_count):
@@ -127,27 +242,32 @@ def _sector_fan(headings, half, depth, n_rays):
             for i in range(steps + 1):
                 if 0.5 * i > reach:
                     break
-                ri = int(math.floor(0.5 + dr * i))
-                ci = int(math.floor(0.5 + dc * i))
-                if m > first and dr_out[m - 1] == ri and dc_out[m - 1] == ci:
+                fr = dr * i
+                fc = dc * i
+                ex = _near_integer(0.5 + fr) or _near_integer(0.5 + fc)
+                ri = int(math.floor(0.5 + fr))
+                ci = int(math.floor(0.5 + fc))
+                if not ex and m > first and not exact[m - 1] and dr_out[m - 1] == ri and dc_out[m - 1] == ci:
                     continue
                 dr_out[m] = ri
                 dc_out[m] = ci
-                along = ci * ch + ri * sh  # only cells whose centre is inside the triangle count
-                lat = -ci * sh + ri * ch
-                inside[m] = along <= depth and abs(lat) <= along * tan_half + 1e-9
+                fr_out[m] = fr
+                fc_out[m] = fc
+                exact[m] = ex
+                inside[m] = _in_triangle(ri, ci, ch, sh, depth, tan_half)  # only cells whose centre is inside
                 m += 1
         ptr[kk, n_rays] = m
-    return dr_out[:m], dc_out[:m], inside[:m], ptr
+    return dr_out[:m], dc_out[:m], fr_out[:m], fc_out[:m], exact[:m], inside[:m], ptr
 
 
 @numba.njit(cache=True)
-def _sector_kernel(blocked, cells, dr, dc, inside, ptr, cap):
+def _sector_kernel(blocked, cells, headings, half, depth, dr, dc, fr, fc, exact, inside, ptr, cap):
     """Flat cells seen in each (sensor cell, heading) triangle, walking the shared fan from each sensor."""
     h, w = blocked.shape
     n = cells.shape[0]
     k_count = ptr.shape[0]
     n_rays = ptr.shape[1] - 1
+    tan_half = math.tan(half)
     counts = np.zeros(n * k_count, dtype=np.int64)
     out = np.empty((n * k_count, cap), dtype=np.int32)
     stamp = np.full(h * w, -1, dtype=np.int64)
@@ -159,11 +279,18 @@ def _sector_kernel(blocked, cells, dr, dc, inside, ptr, cap):
             k = 0
             for a in range(n_rays):
                 for e in range(ptr[kk, a], ptr[kk, a + 1]):
-                    ri = r0 + dr[e]
-                    ci = c0 + dc[e]
+                    if exact[e]:
+                        ri = int(math.floor(r0 + 0.5 + fr[e]))
+                        ci = int(math.floor(c0 + 0.5 + fc[e]))
+                        ok = _in_triangle(ri - r0, ci - c0, math.cos(headings[kk]), math.sin(headings[kk]), depth,
+                                          tan_half)
+                    else:
+                        ri = r0 + dr[e]
+                        ci = c0 + dc[e]
+                        ok = inside[e]
                     if ri < 0 or ri >= h or ci < 0 or ci >= w or blocked[ri, ci]:
                         break
-                    if inside[e]:
+                    if ok:
                         idx = ri * w + ci
                         if stamp[idx] != sid:
                             stamp[idx] = sid
@@ -187,8 +314,9 @@ def visible_sector_cells(blocked: np.ndarray, cells_rc: np.ndarray, headings: np
     side = depth / math.cos(half)
     n_rays = max(8, int(math.ceil(2.0 * half * (side + 1.0) * 1.5)))
     cap = int(depth * depth * math.tan(half) * 1.3) + int(4 * depth) + 16
-    dr, dc, inside, ptr = _sector_fan(heads, half, depth, n_rays)
-    out, counts = _sector_kernel(np.ascontiguousarray(blocked, dtype=np.bool_), cells, dr, dc, inside, ptr, cap)
+    dr, dc, fr, fc, exact, inside, ptr = _sector_fan(heads, half, depth, n_rays)
+    out, counts = _sector_kernel(np.ascontiguousarray(blocked, dtype=np.bool_), cells, heads, half, depth, dr, dc,
+                                 fr, fc, exact, inside, ptr, cap)
     return _csr(out, counts)
 
 

@@ -12,7 +12,7 @@ from scipy import ndimage
 from ..fov import FoV, camera_triangle, lidar_rectangle
 from ..geometry import Pose2D
 from .grid import PlanningGrid
-from .los import polygon_cells, visible_cells, visible_sector_cells
+from .los import polygon_cells, visible_cells_at_centres, visible_sector_cells
 
 
 def sample_positions(region: np.ndarray, spacing_cells: float, rng: np.random.Generator,
@@ -55,7 +55,7 @@ def sample_positions(region: np.ndarray, spacing_cells: float, rng: np.random.Ge
 
 def lidar_sets(pg: PlanningGrid, cells: np.ndarray, radius: float) -> list[np.ndarray]:
     """Flat cell indices in line of sight within ``radius`` (m) of each candidate cell."""
-    return visible_cells(pg.blocked, cells + 0.5, radius / pg.resolution)
+    return visible_cells_at_centres(pg.blocked, cells, radius / pg.resolution)
 
 
 def camera_sets(pg: PlanningGrid, cells: np.ndarray, headings: np.ndarray, hfov: float,

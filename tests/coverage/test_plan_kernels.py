@@ -11,7 +11,7 @@ from scipy.sparse.csgraph import dijkstra
 
 from live_bt.coverage.geodesic import GeodesicGraph
 from live_bt.coverage.grid import planning_grid
-from live_bt.coverage.los import split_sets, visible_sector_cells
+from live_bt.coverage.los import split_sets, visible_cells, visible_cells_at_centres, visible_sector_cells
 from live_bt.coverage.problem import build_problem, leg_tables
 from live_bt.coverage.routing import _best_open_path
 from live_bt.coverage.set_cover import greedy_set_cover
@@ -61,6 +61,16 @@ def test_camera_fan_gives_the_marched_rays_cells_in_their_order():
             want = _sector_reference(pg.blocked, int(r), int(c), float(th), hfov / 2, depth, n_rays)
             assert sets[s * len(heads) + k].tolist() == want
     assert any(len(x) > 50 for x in sets)
+
+
+def test_disc_fan_gives_the_cells_visible_cells_marches_in_their_order():
+    pg = planning_grid(two_rooms())
+    free = np.argwhere(pg.free)
+    for radius in (3.0, 7.5, 15.0, 22.3):      # whole and half radii put ray ends exactly on the circle
+        want = visible_cells(pg.blocked, free + 0.5, radius)
+        got = visible_cells_at_centres(pg.blocked, free, radius)
+        assert all(np.array_equal(a, b) for a, b in zip(got, want)) and len(got) == len(want)
+        assert max(len(a) for a in got) > 2.5 * radius ** 2
 
 
 def test_dial_distances_equal_scipy_dijkstra_and_trees_are_shortest():
