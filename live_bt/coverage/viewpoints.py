@@ -12,7 +12,7 @@ from scipy import ndimage
 from ..fov import FoV, camera_triangle, lidar_rectangle
 from ..geometry import Pose2D
 from .grid import PlanningGrid
-from .los import polygon_cells, visible_cells, visible_sector_cells
+from .los import polygon_cells, visible_cells_at_centres, visible_sector_cells
 
 
 def sample_positions(region: np.ndarray, spacing_cells: float, rng: np.random.Generator,
@@ -38,30 +38,34 @@ def sample_positions(region: np.ndarray, spacing_cells: float, rng: np.random.Ge
             dist = ndimage.distance_transform_edt(~seeds)
             ok &= dist[gr, gc] > gap
         seeds[gr[ok], gc[ok]] = True
-    for _ in range(20):
-        if not region.any():
-            break
+    if region.any():
         dist = ndimage.distance_transform_edt(~seeds) if seeds.any() else np.full(region.shape, np.inf)
         dist = np.where(region, dist, -1.0)
-        k = int(np.argmax(dist))
-        if dist.flat[k] <= gap:
-            break
-        seeds.flat[k] = True
+        rr, cc = np.nonzero(region)
+        for _ in range(20):
+            k = int(np.argmax(dist))
+            if dist.flat[k] <= gap:
+                break
+            seeds.flat[k] = True
+            kr, kc = divmod(k, w)  # the new seed's distances: what the transform gives, sqrt(dr^2 + dc^2)
+            near = np.sqrt((rr - kr).astype(np.float64) ** 2 + (cc - kc).astype(np.float64) ** 2)
+            dist[rr, cc] = np.minimum(dist[rr, cc], near)
     return np.argwhere(seeds).astype(np.int64).reshape(-1, 2)
 
 
 def lidar_sets(pg: PlanningGrid, cells: np.ndarray, radius: float) -> list[np.ndarray]:
     """Flat cell indices in line of sight within ``radius`` (m) of each candidate cell."""
-    return visible_cells(pg.blocked, cells + 0.5, radius / pg.resolution)
+    return visible_cells_at_centres(pg.blocked, cells, radius / pg.resolution)
 
 
 def camera_sets(pg: PlanningGrid, cells: np.ndarray, headings: np.ndarray, hfov: float,
-                max_range: float) -> tuple[list[np.ndarray], np.ndarray, np.ndarray]:
+                max_range: float) -> tuple[tuple[np.ndarray, np.ndarray], np.ndarray, np.ndarray]:
     """Camera-triangle cell sets for every (candidate cell, heading) pair.
 
-    Returns the sets and, per set, the candidate index and the heading.
+    Returns the sets (CSR pair indptr, indices: los.visible_sector_cells) and, per set, the candidate index
+    and the heading.
     """
-    sets = visible_sector_cells(pg.blocked, cells + 0.5, headings, hfov, max_range / pg.resolution)
+    sets = visible_sector_cells(pg.blocked, cells, headings, hfov, max_range / pg.resolution)
     owner = np.repeat(np.arange(len(cells), dtype=np.int64), len(headings))
     yaw = np.tile(np.asarray(headings, dtype=float), len(cells))
     return sets, owner, yaw
