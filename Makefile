@@ -26,7 +26,8 @@ run: $(STAMP) ros_msgs
 	$(VENV)/bin/live-bt run $(MISSION) --out $(OUT)
 
 test: $(STAMP) ros_msgs
-	scripts/private_net.sh $(VENV)/bin/python -m pytest -q
+	# one worker per core (pytest-xdist), a module's tests on one worker: its module fixtures are set up once
+	scripts/private_net.sh $(VENV)/bin/python -m pytest -q -n auto --dist loadscope
 	$(VENV)/bin/mypy live_bt/robot.py live_bt/plugins.py live_bt/errors.py live_bt/team/ live_bt/ros2/server_node.py
 	$(VENV)/bin/ruff check .
 

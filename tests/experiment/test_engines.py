@@ -4,8 +4,10 @@ a worker without the out folder sends its files back whole."""
 from __future__ import annotations
 
 import json
+from pathlib import Path
 
 import pytest
+import yaml
 
 from live_bt.experiment.engines import PROBE_FILE, DaskEngine, Engine, deliver, run_remote
 from live_bt.experiment.harness import ERROR_FILE, Trial, run_bench, run_mission_trial, run_trial, trial_grid
@@ -21,22 +23,34 @@ def _outcome(out, trial: Trial) -> dict:
     return {k: v for k, v in result.items() if k not in RUN_ONLY}
 
 
+def brief_inputs(folder: Path) -> BenchInputs:
+    """The shipped live_short mission cut to 20 s of mission time: what an engine is judged on here (the same
+    record and files as in process, resumption) does not need a whole search."""
+    folder.mkdir()
+    live_short = SHIPPED.missions["live_short"]
+    (folder / "live_short.yaml").write_text(yaml.safe_dump({"name": "live_short", "include": [str(live_short)],
+                                                            "run": {"time_limit": 20}}))
+    return BenchInputs.from_dir(folder)
+
+
 @pytest.mark.slow
 def test_dask_local_cluster_matches_the_local_pool_and_resumes(tmp_path):
     pytest.importorskip("distributed", reason="the dask extra is not installed")
+    inputs = brief_inputs(tmp_path / "missions")
     trials = trial_grid(["live_short"], [1, 2], [1], [3])
     pool_out, dask_out = tmp_path / "pool", tmp_path / "dask"
-    run_bench(pool_out, trials[:1], SHIPPED, run_mission_trial, engine=Engine(), progress=False)
+    run_bench(pool_out, trials[:1], inputs, run_mission_trial, engine=Engine(), progress=False)
     with DaskEngine("local", 2, dask_out) as engine:
         assert "2 workers" in engine.describe()
-        res = run_bench(dask_out, trials, SHIPPED, run_mission_trial, engine=engine, progress=False)
+        res = run_bench(dask_out, trials, inputs, run_mission_trial, engine=engine, progress=False)
         assert res["ran"] == 2 and not res["errors"]
-        again = run_bench(dask_out, trials, SHIPPED, run_mission_trial, engine=engine, progress=False)
+        again = run_bench(dask_out, trials, inputs, run_mission_trial, engine=engine, progress=False)
     assert again["ran"] == 0 and again["skipped"] == 2
     for t in trials:
         assert is_complete(dask_out / "trials" / t.key)
         result = json.loads((dask_out / "trials" / t.key / "result.json").read_text())
         assert result["out_dir"] == str(dask_out / "trials" / t.key)       # where it is, not where it ran
+        assert result["end_time_s"] <= 20.5 and result["robots"]["a1"]["path_length_true_m"] > 1.0   # it drove
     t = trials[0]                                       # one trial in this process: the same record, the same files
     assert _outcome(dask_out, t) == _outcome(pool_out, t)
     names = sorted(p.name for p in (dask_out / "trials" / t.key).iterdir())
