@@ -25,8 +25,8 @@ ros_msgs: $(STAMP)
 run: $(STAMP) ros_msgs
 	$(VENV)/bin/live-bt run $(MISSION) --out $(OUT)
 
+# pytest on one worker per core (pytest-xdist), each module's tests on one worker (its fixtures set up once)
 test: $(STAMP) ros_msgs
-	# one worker per core (pytest-xdist), a module's tests on one worker: its module fixtures are set up once
 	scripts/private_net.sh $(VENV)/bin/python -m pytest -q -n auto --dist loadscope
 	$(VENV)/bin/mypy live_bt/robot.py live_bt/plugins.py live_bt/errors.py live_bt/team/ live_bt/ros2/server_node.py
 	$(VENV)/bin/ruff check .

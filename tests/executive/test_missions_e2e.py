@@ -61,6 +61,7 @@ def test_shipped_mission_runs_to_its_end(tmp_path, name, setting, live):
         assert result["priority_waypoints_used"] == 0
 
 
+@pytest.mark.slow
 def test_live_finds_the_target_and_stops(tmp_path, easy_world):
     mission = _mission(tmp_path, "live", world=easy_world, name="easy")
     out = tmp_path / "run"
@@ -76,6 +77,7 @@ def test_live_finds_the_target_and_stops(tmp_path, easy_world):
     assert any((out / "bag").glob("*.mcap"))
 
 
+@pytest.mark.slow
 def test_a_mission_ends_on_its_count_of_confirmed_objects(tmp_path):
     """Two targets placed, the mission asks for one: it ends on the first confirmed track, the other missed."""
     path = tmp_path / "one.yaml"

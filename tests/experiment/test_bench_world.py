@@ -212,6 +212,7 @@ def test_unrecorded_trials_are_taken_as_the_shipped_world(tmp_path, capsys):
     assert run(["--quick", "--out", str(out)]) == 0 and (out / RECORD).is_file()
 
 
+@pytest.mark.slow
 def test_end_to_end_on_a_small_world(tmp_path, capfd):
     """Real trials and the real oracle on the two-room world, through `live-bt bench` with two workers: every
     setting finds both targets, quickly, and the pool's shutdown prints no worker traceback."""

@@ -23,7 +23,7 @@ from live_bt.testing.ros_standins import need_private_dds
 pytestmark = [pytest.mark.ros, pytest.mark.slow, pytest.mark.flaky(reruns=2)]
 
 RUN = ["live_short", "--initial-condition", "2", "--targets", "1", "--time-limit", "300"]  # margin: timing is not
-# deterministic across processes (in process this run ends at t = 71 s)
+# deterministic across processes (in process this run ends at t = 83 s, over DDS it ended at 149 s and 182 s)
 
 
 def test_server_sim_ros_and_two_robot_processes_find_both_targets(tmp_path):
