@@ -25,9 +25,10 @@ ros_msgs: $(STAMP)
 run: $(STAMP) ros_msgs
 	$(VENV)/bin/live-bt run $(MISSION) --out $(OUT)
 
-# pytest on one worker per core (pytest-xdist), each module's tests on one worker (its fixtures set up once)
+# pytest on one worker per core (pytest-xdist), each module's tests on one worker (its fixtures set up once), in
+# collection order: conftest.py puts the modules with slow tests first (xdist would order them by test count)
 test: $(STAMP) ros_msgs
-	scripts/private_net.sh $(VENV)/bin/python -m pytest -q -n auto --dist loadscope
+	scripts/private_net.sh $(VENV)/bin/python -m pytest -q -n auto --dist loadscope --no-loadscope-reorder
 	$(VENV)/bin/mypy live_bt/robot.py live_bt/plugins.py live_bt/errors.py live_bt/team/ live_bt/ros2/server_node.py
 	$(VENV)/bin/ruff check .
 
