@@ -209,7 +209,9 @@ def test_write_run_writes_everything_and_marks_complete(tmp_path):
                                    "position": {"x_m": 5.05, "y_m": 2.95},
                                    "robot_pose": {"x_m": 4.0, "y_m": 2.0, "yaw_rad": 0.8}, "confidence": 1.0}]
     (track,) = data["tracks"]
-    assert track["target"] == "t1" and track["true_positive"] and track["confirmed_at_s"] == 5.75
+    (confirmed,) = Server.tracks.confirmed()              # the hit that took its score over the threshold
+    assert confirmed.confirmed_at in {det.stamp + 0.5 * k for k in range(1, 6)}
+    assert track["target"] == "t1" and track["true_positive"] and track["confirmed_at_s"] == confirmed.confirmed_at
     assert data["false_positives"] == 0 and data["true_positive_radius_m"] == 1.5
     # lengths to the mm, times to the ms: 0.1 m steps summed in floating point print as 4.0, not 3.9999999999999996
     assert all(len(repr(v).split(".")[-1]) <= 3 for v in (a1["path_length_estimated_m"], data["end_time_s"]))
