@@ -12,6 +12,17 @@ import numba
 import numpy as np
 
 
+@numba.njit(cache=True, inline="always")
+def _keep(stamp, out, s, idx, k, cap):
+    """Keep cell ``idx`` for sensor ``s`` once (``stamp`` marks the cells kept, at most ``cap``): the new count."""
+    if stamp[idx] != s:
+        stamp[idx] = s
+        if k < cap:
+            out[s, k] = idx
+            return k + 1
+    return k
+
+
 @numba.njit(cache=True)
 def _visible_kernel(blocked, sensors, radius, n_rays, cap):
     h, w = blocked.shape
@@ -39,12 +50,7 @@ def _visible_kernel(blocked, sensors, radius, n_rays, cap):
                     break
                 if (rr - r0) ** 2 + (cc - c0) ** 2 > radius * radius:
                     break
-                idx = ri * w + ci
-                if stamp[idx] != s:
-                    stamp[idx] = s
-                    if k < cap:
-                        out[s, k] = idx
-                        k += 1
+                k = _keep(stamp, out, s, ri * w + ci, k, cap)
         counts[s] = k
     return out, counts
 
@@ -142,12 +148,7 @@ def _disc_kernel(blocked, cells, dr, dc, fr, fc, exact, ptr, radius, cap):
                     break
                 if exact[e] and (rr - rs) ** 2 + (cc - cs) ** 2 > radius * radius:
                     break
-                idx = ri * w + ci
-                if stamp[idx] != s:
-                    stamp[idx] = s
-                    if k < cap:
-                        out[s, k] = idx
-                        k += 1
+                k = _keep(stamp, out, s, ri * w + ci, k, cap)
         counts[s] = k
     return out, counts
 
