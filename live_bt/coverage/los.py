@@ -75,6 +75,22 @@ def _near_integer(v):
     return abs(v - math.floor(v + 0.5)) < 1e-9
 
 
+@numba.njit(cache=True, inline="always")
+def _add_step(dr_out, dc_out, fr_out, fc_out, exact, m, first, fr, fc, ex):
+    """Append a fan's step at float offset (fr, fc) from a cell centre, unless it is not ``ex`` and its cell
+    repeats the ray's step before (from index ``first``): the fan's new length."""
+    ri = int(math.floor(0.5 + fr))
+    ci = int(math.floor(0.5 + fc))
+    if not ex and m > first and not exact[m - 1] and dr_out[m - 1] == ri and dc_out[m - 1] == ci:
+        return m
+    dr_out[m] = ri
+    dc_out[m] = ci
+    fr_out[m] = fr
+    fc_out[m] = fc
+    exact[m] = ex
+    return m + 1
+
+
 @numba.njit(cache=True)
 def _disc_fan(radius, n_rays):
     """The steps every ray of the range disc marches through, as offsets from a sensor at a cell centre, rays
@@ -105,16 +121,7 @@ def _disc_fan(radius, n_rays):
             if d2 > r2 + tol:
                 break
             ex = d2 >= r2 - tol or _near_integer(0.5 + fr) or _near_integer(0.5 + fc)
-            ri = int(math.floor(0.5 + fr))
-            ci = int(math.floor(0.5 + fc))
-            if not ex and m > first and not exact[m - 1] and dr_out[m - 1] == ri and dc_out[m - 1] == ci:
-                continue
-            dr_out[m] = ri
-            dc_out[m] = ci
-            fr_out[m] = fr
-            fc_out[m] = fc
-            exact[m] = ex
-            m += 1
+            m = _add_step(dr_out, dc_out, fr_out, fc_out, exact, m, first, fr, fc, ex)
     ptr[n_rays] = m
     return dr_out[:m], dc_out[:m], fr_out[:m], fc_out[:m], exact[:m], ptr
 
@@ -246,17 +253,10 @@ def _sector_fan(headings, half, depth, n_rays):
                 fr = dr * i
                 fc = dc * i
                 ex = _near_integer(0.5 + fr) or _near_integer(0.5 + fc)
-                ri = int(math.floor(0.5 + fr))
-                ci = int(math.floor(0.5 + fc))
-                if not ex and m > first and not exact[m - 1] and dr_out[m - 1] == ri and dc_out[m - 1] == ci:
-                    continue
-                dr_out[m] = ri
-                dc_out[m] = ci
-                fr_out[m] = fr
-                fc_out[m] = fc
-                exact[m] = ex
-                inside[m] = _in_triangle(ri, ci, ch, sh, depth, tan_half)  # only cells whose centre is inside
-                m += 1
+                added = _add_step(dr_out, dc_out, fr_out, fc_out, exact, m, first, fr, fc, ex)
+                if added > m:   # only cells whose centre is inside count
+                    inside[m] = _in_triangle(dr_out[m], dc_out[m], ch, sh, depth, tan_half)
+                m = added
         ptr[kk, n_rays] = m
     return dr_out[:m], dc_out[:m], fr_out[:m], fc_out[:m], exact[:m], inside[:m], ptr
 
