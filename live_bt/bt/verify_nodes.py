@@ -2,7 +2,7 @@
 
 VerifyTrack sends the robot to view an unconfirmed track from a viewpoint the server picks (team.viewpoints,
 as for a region) and claims for it; the robot holds still there until the tracks' sequential test decides the
-track (confirmed or deleted), at most ``track_look`` seconds, as a test at a far viewpoint's low detection
+track (confirmed or deleted), at most ``look`` seconds, as a test at a far viewpoint's low detection
 rate needs more frames than one near. InspectRemaining is for a robot whose coverage is done while objects
 are missing: it takes open inspection regions, then unconfirmed tracks, team-wide, one after the other;
 with none on offer it waits for more while a teammate is still on the move (a searching teammate opens
@@ -33,19 +33,16 @@ MOVED, TURNED = 0.1, 0.1    # m, rad a teammate's pose estimate must change by t
 class VerifyTrack(InspectRegion):
     """Look again at an unconfirmed object track: the server offers one (claimed for this robot, with a pose
     to view it from), the robot drives there and holds still until the server's test decides the track, at
-    most ``track_look`` seconds: SUCCESS when done, FAILURE when there is none to verify or it is unreachable.
+    most ``look`` seconds: SUCCESS when done, FAILURE when there is none to verify or it is unreachable.
     Halted, it hands the track back unverified."""
 
     activity = "verifying"
     kinds: tuple[str, ...] = (TRACK,)
-    PARAMS = {**InspectRegion.PARAMS,
-              "track_look": Param("float", 0.0, "seconds at most held still at a track's viewpoint; the look "
-                                                 "ends once the server's test has confirmed or deleted the track",
-                                  minimum=0.0)}
+    PARAMS = {"look": Param("float", 0.0, "seconds at most held still at the track's viewpoint; the look ends "
+                                          "once the server's test has confirmed or deleted the track", minimum=0.0)}
 
-    def __init__(self, name: str, ctx: Any, look: float = 0.0, track_look: float = 0.0):
+    def __init__(self, name: str, ctx: Any, look: float = 0.0):
         super().__init__(name, ctx, look)
-        self.track_look = float(track_look)
         self.offer: PriorityWaypoint | None = None
         self.kind = TRACK
 
@@ -60,9 +57,6 @@ class VerifyTrack(InspectRegion):
                 return None
         self.region = self.offer.region_id     # the claim this visit releases, however it ends
         return self.offer.pose
-
-    def hold(self) -> float:
-        return self.track_look if self.kind == TRACK else self.look
 
     def seen_enough(self) -> bool:
         """A track's look ends once the server's test has decided it."""
@@ -97,16 +91,21 @@ class InspectRemaining(VerifyTrack):
     tracks, team-wide and claimed through the server, one after the other. With none on offer it holds still
     and asks again every tick until no teammate has moved for ``settle`` s (nor has it waited that long):
     SUCCESS then, or when the server hands the robot a new plan while it waits (reallocation: the tree covers
-    it next), or once the mission's objects are confirmed; FAILURE when a visit's navigation fails."""
+    it next), or once the mission's objects are confirmed; FAILURE when a visit's navigation fails. A region
+    is looked at ``look`` s, a track until the server's test decides it, at most ``track_look`` s."""
 
-    PARAMS = {**VerifyTrack.PARAMS,
+    PARAMS = {**InspectRegion.PARAMS,
+              "track_look": Param("float", 0.0, "seconds at most held still at a track's viewpoint; the look "
+                                                 "ends once the server's test has confirmed or deleted the track",
+                                  minimum=0.0),
               "settle": Param("float", 10.0, "s without a teammate on the move (and of waiting) before a robot "
                                              "with nothing on offer ends", minimum=0.0)}
     activity = "inspecting remaining"
     kinds = (REGION, TRACK)
 
     def __init__(self, name: str, ctx: Any, look: float = 0.0, track_look: float = 0.0, settle: float = 10.0):
-        super().__init__(name, ctx, look, track_look)
+        super().__init__(name, ctx, look)
+        self.track_look = float(track_look)
         self.settle = float(settle)
         self.waiting_since: float | None = None
         self.mates: dict[str, tuple[Pose2D, float]] = {}   # teammate -> (pose when last on the move, when)
@@ -122,6 +121,9 @@ class InspectRemaining(VerifyTrack):
         if self.ctx.server.done():
             return Status.SUCCESS
         return super().update()
+
+    def hold(self) -> float:
+        return self.track_look if self.kind == TRACK else self.look
 
     def goal(self) -> Pose2D | None:
         pose = super().goal()

@@ -22,7 +22,7 @@ subtrees:
     Timeout:
       duration: 90
       child:
-        VerifyTrack: {track_look: 10.0}
+        VerifyTrack: {look: 10.0}
 
   # what preempts coverage: an inspection region first, else an unconfirmed track
   LookAgain:

@@ -31,7 +31,7 @@ def make(tmp_path, tree_yaml: str, waypoints=((1, 0, 0),)):
 
 
 def test_verify_track_drives_looks_and_gives_the_track_back(tmp_path):
-    root, robot, server, ctx, clock = make(tmp_path, "root: {VerifyTrack: {track_look: 1.0}}")
+    root, robot, server, ctx, clock = make(tmp_path, "root: {VerifyTrack: {look: 1.0}}")
     root.tick_once()
     assert root.status == Status.FAILURE and robot.goals == []          # nothing to verify
     server.track_offers.append(PriorityWaypoint("T4", Pose2D(2, 1, 0.5)))
@@ -46,8 +46,8 @@ def test_verify_track_drives_looks_and_gives_the_track_back(tmp_path):
     assert server.released == []                                         # never a region's release
 
 
-def test_verify_track_holds_until_the_server_decides_the_track_at_most_track_look(tmp_path):
-    root, robot, server, ctx, clock = make(tmp_path, "root: {VerifyTrack: {track_look: 10.0}}")
+def test_verify_track_holds_until_the_server_decides_the_track_at_most_look(tmp_path):
+    root, robot, server, ctx, clock = make(tmp_path, "root: {VerifyTrack: {look: 10.0}}")
     server.track_offers += [PriorityWaypoint("T4", Pose2D(2, 1, 0)), PriorityWaypoint("T5", Pose2D(3, 1, 0))]
     root.tick_once()
     robot.current.succeed()
