@@ -143,6 +143,28 @@ def rates(world, runs: list[list[tuple]], params: TrackParams, xy: np.ndarray, s
     return hits, looks, edge_hits, edge_looks
 
 
+def model_check(world, runs: list[list[tuple]], params: TrackParams, xy: np.ndarray, width: float = 0.1) -> None:
+    """How well the table predicts the hit rate in ``width`` m slices: read between bin centres (what the tracks
+    use) and as each bin's one value, weighted mean absolute error over slices with 20 or more frames."""
+    slices = len(params.p_detect) * round(params.p_detect_bin / width)
+    hits, looks, _, _ = rates(world, runs, replace(params, p_detect=[0.5] * slices, p_detect_bin=width), xy, "target")
+    err = {"between centres": 0.0, "per bin": 0.0}
+    n, far = 0.0, []
+    for k in np.flatnonzero(looks >= 20):
+        d = (k + 0.5) * width
+        obs = hits[k] / looks[k]
+        read, flat = params.detect_probability(d), params.p_detect[int(d // params.p_detect_bin)]
+        err["between centres"] += looks[k] * abs(read - obs)
+        err["per bin"] += looks[k] * abs(flat - obs)
+        n += looks[k]
+        if d % params.p_detect_bin > params.p_detect_bin / 2 and d > 2.5:
+            lo, hi = d - width / 2, d + width / 2
+            far.append(f"{lo:.1f}-{hi:.1f} m {obs:.2f} ({int(looks[k])}): {read:.2f} / {flat:.2f}")
+    print("  P_D read: weighted mean abs error over 0.1 m slices, between centres "
+          f"{err['between centres'] / max(n, 1):.3f}, per bin {err['per bin'] / max(n, 1):.3f}; far halves of bins "
+          "beyond 2.5 m, observed (frames): between centres / per bin: " + "; ".join(far))
+
+
 def calibrate(world, runs: list[list[tuple]], rigs: list[list[tuple]], params: TrackParams) -> None:
     caster = RayCaster(np.asarray(world.map.segments, dtype=float).reshape(-1, 4))
     cam = default_model("hsr").camera
@@ -156,6 +178,7 @@ def calibrate(world, runs: list[list[tuple]], rigs: list[list[tuple]], params: T
         lo = k * params.p_detect_bin
         print(f"  P_D at {lo:.1f}-{lo + params.p_detect_bin:.1f} m: {pd[k]:.3f} ({int(hits[k])} / {int(looks[k])} "
               f"frames in view)   default {params.p_detect[k]}")
+    model_check(world, runs + rigs, params, np.array([[loc.x, loc.y]]))
     print(f"  within {params.edge_margin} m of the FoV's edge: {eh / max(el, 1):.3f} ({eh} / {el}; no miss "
           "counted there)")
     (decoy,) = world.decoys

@@ -143,7 +143,8 @@ def build_server(choice: RunChoice, clock: Clock) -> SearchServer:
                           heartbeat_timeout=srv["heartbeat_timeout"], grid_resolution=srv["grid_resolution"],
                           search_map=dict(srv["search_map"]), regions=dict(srv["regions"]),
                           viewpoint=dict(srv["viewpoint"]), tracks=dict(srv["tracks"]),
-                          verify_after=srv["verify_after"], object_class=objects["class"],
+                          verify_after=srv["verify_after"], verify_claims=srv["verify_claims"],
+                          object_class=objects["class"],
                           object_count=objects["count"] or max(len(choice.targets), 1), plan_seed=int(choice.seed))
     return SearchServer(run_world(choice.world), team_specs(choice), config, clock)
 

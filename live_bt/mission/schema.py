@@ -87,6 +87,9 @@ SERVER: dict[str, Param] = {
                      keys=dataclass_params(TrackParams)),
     "verify_after": Param("float", 5.0, "seconds an unconfirmed track goes unseen before it is offered for a "
                                         "second look (VerifyTrack)", minimum=0.0, maximum=MAX_TIME_LIMIT),
+    "verify_claims": Param("int", 3, "claims of an unconfirmed track that end with it undecided (not reached, "
+                                     "halted, or looked at without the test deciding) before it is no longer "
+                                     "offered", minimum=1, maximum=100),
 }
 
 OBJECTS: dict[str, Param] = {

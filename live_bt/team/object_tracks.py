@@ -11,7 +11,9 @@ false alarms; Blackman & Popoli 1999, sec. 6.2). A new track starts at ln(P_D rh
 prior density of objects, ``lambda`` the false-alarm density per m^2 and frame); a detection in its gate
 adds ln(P_D N(d; 0, S) / lambda); a camera frame that had it in view (``look``: inside the FoV by
 ``edge_margin``, line of sight on the static map) and gave it no detection adds ln(1 - P_D). P_D is the
-per-frame detection probability at the camera's range (``p_detect`` per ``p_detect_bin`` m). The track is
+per-frame detection probability at the camera's range: ``p_detect`` holds it per ``p_detect_bin`` m bin, read
+linearly between the bins' centres (and to 0 at the table's end), since a bin's mean overstates P_D at its far
+end where the detector's rate falls steeply (3-4 m), and a far viewpoint looks from there. The track is
 scored against a second null hypothesis too: a look-alike (a black bag taken for a suitcase) detected at
 ``lookalike_factor`` times P_D, from even odds: a hit adds ln(1 / factor), a miss ln((1 - P_D) / (1 - factor
 P_D)). The track's score is the smaller of the two; it is confirmed at ln((1 - beta) / alpha) and deleted at
@@ -49,7 +51,8 @@ class TrackParams:
                                     # 0.1-0.2 m)
     p_detect: list[float] = field(default_factory=lambda: [0.91, 0.85, 0.88, 0.88, 0.76, 0.56, 0.38, 0.16])
                                     # per-frame detection probability of an object in view, per range bin
-                                    # (benchmarks/track_calibration.py); 0 beyond the last bin
+                                    # (benchmarks/track_calibration.py); linear between bin centres, 0 at
+                                    # and beyond the last bin's end
     p_detect_bin: float = 0.5       # m: width of the p_detect range bins (P_D halves from 3 to 3.5 m: coarser
                                     # bins overstate it at a bin's far end, where a far viewpoint looks from)
     false_alarm_density: float = 1e-3   # false alarms per m^2 of camera view per frame (track_calibration.py)
@@ -105,9 +108,14 @@ class TrackParams:
         return math.log(self.beta / (1.0 - self.alpha))
 
     def detect_probability(self, distance: float) -> float:
-        """P_D at ``distance`` m from the camera (the bin it falls in; 0 beyond the table)."""
-        k = int(max(distance, 0.0) // self.p_detect_bin)
-        return float(self.p_detect[k]) if k < len(self.p_detect) else 0.0
+        """P_D at ``distance`` m from the camera: linear between the bins' centres, the first bin's value nearer
+        than its centre, falling from the last bin's centre to 0 at its end (and 0 beyond)."""
+        n, w = len(self.p_detect), self.p_detect_bin
+        d = max(float(distance), 0.0)
+        if d >= n * w:
+            return 0.0
+        xs = [(k + 0.5) * w for k in range(n)] + [n * w]
+        return float(np.interp(d, xs, [*self.p_detect, 0.0]))
 
 
 @dataclass

@@ -70,6 +70,8 @@ class ServerConfig:
     object_class: str = "suitcase"
     object_count: int = 1
     verify_after: float = 5.0          # s an unconfirmed track goes unseen before it is offered for a second look
+    verify_claims: int = 3             # claims of a track that end with it undecided (not reached, halted, or
+                                       # looked at without the test deciding) before it is no longer offered
     plan_seed: int = 0
     distance_reuse: float = 0.5        # a robot's path-distance field is reused while it stays within this (m)
     region_reach: float = 1.0          # a region's path distance is that of the nearest free cell within this (m)
@@ -91,6 +93,8 @@ class ServerConfig:
             raise InputError("object_count must be >= 1", key="object_count")
         if self.verify_after < 0:
             raise InputError("verify_after must be >= 0", key="verify_after")
+        if self.verify_claims < 1:
+            raise InputError("verify_claims must be >= 1", key="verify_claims")
 
     @classmethod
     def from_dict(cls, data: dict[str, Any]) -> ServerConfig:
@@ -135,7 +139,7 @@ class SearchServer:
         self.tracks = ObjectTracks(TrackParams.from_dict(config.tracks), self.segments,
                                    object_density=config.object_count / max(free_area, 1.0))
         # unconfirmed tracks to look at again: claimed as regions are; one entry per track (never merged)
-        self.verify = RegionRegistry(RegistryParams(merge_radius=0.0, max_attempts=1,
+        self.verify = RegionRegistry(RegistryParams(merge_radius=0.0, max_attempts=config.verify_claims,
                                                     max_regions=self.tracks.params.max_tracks))
         now = clock.now()
         self.robots = {s.name: RobotRecord(s.name, s, now, s.start) for s in team}
@@ -309,12 +313,14 @@ class SearchServer:
         return PriorityWaypoint(track_id, offer.pose)
 
     def release_track(self, robot: str, track_id: str, inspected: bool) -> None:
-        """``robot`` hands its claim on track ``track_id`` back (inspected: looked again; it is not offered again)."""
+        """``robot`` hands its claim on track ``track_id`` back (inspected: looked at). A claim that leaves the
+        track undecided, looked at or not, is one of its ``verify_claims``: it is offered again until then, as
+        the test, not the visit, is what settles a track."""
         self._check_robot(robot)
         team_id = self.verify.team_id(VERIFY_SOURCE, track_id)
         if team_id is None:
             raise KeyError(f"no object track '{track_id}' to release")
-        self.verify.release(team_id, robot, inspected)
+        self.verify.release(team_id, robot, inspected and self.track_decided(track_id))
 
     def track_decided(self, track_id: str) -> bool:
         """Whether the tracks' test is done with ``track_id``: confirmed, or no longer kept (deleted or dropped)."""

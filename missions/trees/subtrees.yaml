@@ -16,8 +16,9 @@ subtrees:
 
   # a second look at an unconfirmed object track (a detection the team could not yet confirm), from a viewpoint
   # the server picks and claims for this robot, held until the tracks' test decides it, at most 10 s: the
-  # test's mean frames to confirm an object from its first hit, about 19 at P_D 0.38 (3-3.5 m) and 50 at 0.16
-  # (3.5-4 m, the farthest a viewpoint stands): 50 frames of the 5 Hz cameras; given up after 90 s
+  # test's mean frames to confirm an object from its first hit, about 19 at P_D 0.38 (3.25 m) and 50 at 0.16
+  # (3.75 m, the farthest a viewpoint stands): 50 frames of the 5 Hz cameras; given up after 90 s (a track
+  # still undecided is offered again, up to the server's verify_claims)
   Verify:
     Timeout:
       duration: 90

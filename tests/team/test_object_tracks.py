@@ -153,6 +153,19 @@ def test_the_score_is_the_sprt_of_hits_and_misses():
     assert p.delete_score == pytest.approx(math.log(p.beta / (1 - p.alpha)))
 
 
+def test_p_detect_is_read_between_bin_centres_and_falls_to_zero_at_the_table_end():
+    p = TrackParams(p_detect=[0.9, 0.5, 0.3], p_detect_bin=1.0)
+    assert p.detect_probability(0.0) == p.detect_probability(0.5) == pytest.approx(0.9)
+    assert p.detect_probability(1.5) == pytest.approx(0.5)          # a bin's centre holds its value
+    assert p.detect_probability(1.25) == pytest.approx(0.6)         # a quarter of the way from 0.9 to 0.5
+    assert p.detect_probability(2.0) == pytest.approx(0.4)          # a bin's far end: between it and the next
+    assert p.detect_probability(2.75) == pytest.approx(0.15)        # last centre to 0 at the table's end
+    assert p.detect_probability(3.0) == p.detect_probability(7.0) == 0.0
+    # a far viewpoint's misses weigh what the detector's rate there is, not its bin's mean
+    q = TrackParams()
+    assert q.detect_probability(3.45) < q.p_detect[6] and q.detect_probability(3.05) > q.p_detect[6]
+
+
 def test_the_filter_is_the_inverse_variance_mean_and_narrows():
     tracks = store(pose_std=0.0)      # the camera's spread alone
     t = tracks.add(det(1.0, 0.0, 0.0, std=0.1))

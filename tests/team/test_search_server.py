@@ -49,12 +49,12 @@ class FakeWorld:
         return rasterize(self.map, resolution)
 
 
-def make_server(realloc=False, live=True, setting="lidar_cpp", timeout=5.0):
+def make_server(realloc=False, live=True, setting="lidar_cpp", timeout=5.0, verify_claims=3):
     world = FakeWorld()
     clock = SimClock()
     team = [RobotSpec("a1", Pose2D(1, 1, 0), 0.5, 0.25), RobotSpec("hsr", Pose2D(11, 4, math.pi), 0.3, 0.25)]
     cfg = ServerConfig(setting=setting, live=live, reallocate_on_failure=realloc, heartbeat_timeout=timeout,
-                       object_count=2)
+                       object_count=2, verify_claims=verify_claims)
     return SearchServer(world, team, cfg, clock), clock
 
 
@@ -201,7 +201,7 @@ def test_other_classes_do_not_count():
     assert server.confirmed_objects() == [] and not server.done()
 
 
-def test_an_unconfirmed_track_is_offered_once_for_a_second_look_and_claimed():
+def test_an_unconfirmed_track_is_offered_for_a_second_look_claimed_and_again_until_its_claims_run_out():
     server, clock = make_server()
     server.observe("a1", est(2, 3), [], [], _looks("a1", 2.0, 4.5, 0.0, 1, view=(2, 3)))
     (track,) = server.object_tracks()
@@ -211,14 +211,37 @@ def test_an_unconfirmed_track_is_offered_once_for_a_second_look_and_claimed():
     assert offer is not None and offer.region_id == track.id
     assert math.hypot(offer.pose.x - 2.0, offer.pose.y - 4.5) <= 3.0
     assert server.offer_track("hsr", Pose2D(3, 3, 0)) is None          # claimed by the A1
-    server.release_track("a1", track.id, True)
-    assert server.offer_track("hsr", Pose2D(3, 3, 0)) is None          # looked at: not offered again
+    server.release_track("a1", track.id, True)       # looked at, the test undecided: one claim of three used
+    assert not server.track_decided(track.id)
+    again = server.offer_track("hsr", Pose2D(3, 3, 0))
+    assert again is not None and again.region_id == track.id
+    server.release_track("hsr", track.id, False)     # halted or not reached: the second
+    assert server.offer_track("a1", Pose2D(2, 3, 0)) is not None
+    server.release_track("a1", track.id, True)       # the third: given up
+    assert server.offer_track("hsr", Pose2D(3, 3, 0)) is None
     # once confirmed, a track is no longer offered even when it was never looked at again
     server.observe("hsr", est(10, 1), [], [], _looks("hsr", 10.4, 0.7, 20.0, 1, view=(10, 1.5)))
     clock.advance(server.config.verify_after + 30.0)
     server.observe("hsr", est(10, 1), [], [], _looks("hsr", 10.4, 0.7, 21.0, 8, view=(10, 1.5)))
     clock.advance(server.config.verify_after + 0.1)
     assert server.offer_track("hsr", Pose2D(10, 1.5, 0)) is None
+
+
+def test_a_track_decided_while_claimed_is_done_when_its_look_is_released():
+    server, clock = make_server()
+    server.observe("a1", est(2, 3), [], [], _looks("a1", 2.0, 4.5, 0.0, 1, view=(2, 3)))
+    (track,) = server.object_tracks()
+    clock.advance(server.config.verify_after + 0.1)
+    assert server.offer_track("hsr", Pose2D(3, 3, 0)) is not None
+    server.observe("hsr", est(3, 3), [], [], _looks("hsr", 2.0, 4.5, clock.now(), 8, view=(3, 3)))
+    assert server.track_decided(track.id)
+    server.release_track("hsr", track.id, True)
+    entry = server.verify.get(server.verify.team_id("tracks", track.id))
+    assert entry.state == INSPECTED and entry.attempts == 0, "a look that saw its track decided uses no claim"
+    clock.advance(server.config.verify_after + 0.1)
+    assert server.offer_track("a1", Pose2D(2, 3, 0)) is None
+    with pytest.raises(InputError, match="verify_claims"):
+        make_server(verify_claims=0)
 
 
 def test_heartbeat_timeout_fails_robot_and_releases_claims():
