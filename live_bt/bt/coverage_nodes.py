@@ -103,27 +103,47 @@ class FollowCoverage(NavigationAction):
 class InspectRegion(NavigationAction):
     """Drive to the active priority waypoint (a view of an inspection region), hold still there ``look``
     seconds facing the region (a detector needs steady frames; the robot arrives turning), and release the
-    region to the server: SUCCESS when done, FAILURE when unreachable or none is active.
+    region to the server: SUCCESS when done, FAILURE when unreachable, none is active, or the visit took
+    longer than ``timeout`` (a failed attempt for the team's registry).
 
-    Halted mid-visit or mid-look, it gives the region back to the team as not inspected.
+    Halted mid-visit or mid-look (a yield, a branch of higher priority), it gives the region back to the team
+    as not inspected and as halted: no failed attempt, so it is offered again.
     """
 
     activity = "inspecting"
     PARAMS = {"look": Param("float", 0.0, "seconds held still at the viewpoint before the region counts as "
-                                          "inspected", minimum=0.0)}
+                                          "inspected", minimum=0.0),
+              "timeout": Param("float", 0.0, "seconds of mission time one visit (drive and look) may take before "
+                                             "it fails, a failed attempt on its claim; 0: no limit", minimum=0.0)}
 
-    def __init__(self, name: str, ctx: Any, look: float = 0.0):
+    def __init__(self, name: str, ctx: Any, look: float = 0.0, timeout: float = 0.0):
         super().__init__(name, ctx)
         self.look = float(look)
+        self.timeout = float(timeout)
         self.region = None
         self.look_until: float | None = None
+        self.deadline: float | None = None
 
     def initialise(self) -> None:
         super().initialise()
         self.region = None
         self.look_until = None
+        self.deadline = None
 
     def update(self) -> Status:
+        now = self.ctx.clock.now()
+        if self.deadline is not None and now + 1e-9 >= self.deadline:
+            self.cancel_goal()
+            self.look_until = self.deadline = None
+            return self.on_failure(FailureReason.TIMEOUT)
+        status = self._visit()
+        if self.region is None:
+            self.deadline = None
+        elif self.deadline is None and self.timeout > 0:
+            self.deadline = now + self.timeout        # the visit to this claim started in this tick
+        return status
+
+    def _visit(self) -> Status:
         if self.look_until is None:
             return super().update()
         self.ctx.state = self.activity
@@ -161,26 +181,27 @@ class InspectRegion(NavigationAction):
         return self.on_failure(FailureReason.CANCELLED)
 
     def on_halted(self) -> None:
-        self._finish(False)
+        self._finish(False, halted=True)
 
     def terminate(self, new_status: Status) -> None:
         looking, self.look_until = self.look_until is not None, None
         super().terminate(new_status)
         if looking and new_status == Status.INVALID:
-            self._finish(False)
+            self._finish(False, halted=True)
+        self.deadline = None
 
     def _inspected(self) -> Status:
         self._finish(True)
         self.ctx.progress += 1
         return Status.SUCCESS
 
-    def _finish(self, inspected: bool) -> None:
+    def _finish(self, inspected: bool, halted: bool = False) -> None:
         wpm = self.ctx.waypoints
         if wpm.has_priority:
             wpm.priority_done()
         if self.region is not None:
-            self.ctx.server.release_region(self.ctx.name, self.region, inspected)
-            self.ctx.event(f"region {self.region} {'inspected' if inspected else 'abandoned'}")
+            self.ctx.server.release_region(self.ctx.name, self.region, inspected, halted=halted)
+            self.ctx.event(f"region {self.region} {visit_outcome(inspected, halted, 'inspected')}")
         self.region = None
 
 
@@ -217,3 +238,8 @@ class Preempt(py_trees.composites.Composite):
         else:
             self.stop(main.status)
         yield self
+
+
+def visit_outcome(done: bool, halted: bool, word: str) -> str:
+    """How a claimed visit ended, for the event log."""
+    return word if done else ("handed back (halted)" if halted else "abandoned")

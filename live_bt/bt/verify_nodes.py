@@ -20,7 +20,7 @@ from py_trees.common import Status
 from ..fields import Param
 from ..geometry import Pose2D, wrap_angle
 from ..team.port import PriorityWaypoint
-from .coverage_nodes import InspectRegion
+from .coverage_nodes import InspectRegion, visit_outcome
 from .node_spec import register
 
 REGION = "region"
@@ -39,10 +39,11 @@ class VerifyTrack(InspectRegion):
     activity = "verifying"
     kinds: tuple[str, ...] = (TRACK,)
     PARAMS = {"look": Param("float", 0.0, "seconds at most held still at the track's viewpoint; the look ends "
-                                          "once the server's test has confirmed or deleted the track", minimum=0.0)}
+                                          "once the server's test has confirmed or deleted the track", minimum=0.0),
+              "timeout": InspectRegion.PARAMS["timeout"]}
 
-    def __init__(self, name: str, ctx: Any, look: float = 0.0):
-        super().__init__(name, ctx, look)
+    def __init__(self, name: str, ctx: Any, look: float = 0.0, timeout: float = 0.0):
+        super().__init__(name, ctx, look, timeout)
         self.offer: PriorityWaypoint | None = None
         self.kind = TRACK
 
@@ -74,13 +75,13 @@ class VerifyTrack(InspectRegion):
                 return offer
         return None
 
-    def _finish(self, inspected: bool) -> None:
+    def _finish(self, inspected: bool, halted: bool = False) -> None:
         if self.region is not None:
             if self.kind == REGION:
-                self.ctx.server.release_region(self.ctx.name, self.region, inspected)
+                self.ctx.server.release_region(self.ctx.name, self.region, inspected, halted=halted)
             else:
-                self.ctx.server.release_track(self.ctx.name, self.region, inspected)
-            self.ctx.event(f"{self.kind} {self.region} {'looked at' if inspected else 'abandoned'}")
+                self.ctx.server.release_track(self.ctx.name, self.region, inspected, halted=halted)
+            self.ctx.event(f"{self.kind} {self.region} {visit_outcome(inspected, halted, 'looked at')}")
         self.region = None
         self.offer = None
 
@@ -103,8 +104,9 @@ class InspectRemaining(VerifyTrack):
     activity = "inspecting remaining"
     kinds = (REGION, TRACK)
 
-    def __init__(self, name: str, ctx: Any, look: float = 0.0, track_look: float = 0.0, settle: float = 10.0):
-        super().__init__(name, ctx, look)
+    def __init__(self, name: str, ctx: Any, look: float = 0.0, track_look: float = 0.0, settle: float = 10.0,
+                 timeout: float = 0.0):
+        super().__init__(name, ctx, look, timeout)
         self.track_look = float(track_look)
         self.settle = float(settle)
         self.waiting_since: float | None = None

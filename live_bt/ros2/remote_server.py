@@ -259,17 +259,17 @@ class RemoteServer:
         """The server's reply to an earlier region offer request, else None (sending a request when none is pending)."""
         return self._offer(robot, pose, "region")
 
-    def release_region(self, robot: str, region_id: str, inspected: bool) -> None:
+    def release_region(self, robot: str, region_id: str, inspected: bool, halted: bool = False) -> None:
         """Send the release of a claimed region."""
-        self._release(robot, region_id, inspected, "region")
+        self._release(robot, region_id, inspected, "region", halted)
 
     def offer_track(self, robot: str, pose: Pose2D) -> PriorityWaypoint | None:
         """The server's reply to an earlier track offer request, else None (sending a request when none is pending)."""
         return self._offer(robot, pose, "track")
 
-    def release_track(self, robot: str, track_id: str, inspected: bool) -> None:
+    def release_track(self, robot: str, track_id: str, inspected: bool, halted: bool = False) -> None:
         """Send the release of a claimed track."""
-        self._release(robot, track_id, inspected, "track")
+        self._release(robot, track_id, inspected, "track", halted)
 
     def track_decided(self, track_id: str) -> bool:
         """The server's last status lists ``track_id`` as confirmed or among its latest deleted tracks."""
@@ -308,9 +308,11 @@ class RemoteServer:
         self._request("offer_region", seq=seq, pose=[pose.x, pose.y, pose.yaw], **extra)
         return None
 
-    def _release(self, robot: str, claim: str, inspected: bool, kind: str) -> None:
+    def _release(self, robot: str, claim: str, inspected: bool, kind: str, halted: bool = False) -> None:
         self._check_robot(robot)
-        extra = {"kind": kind} if kind != "region" else {}
+        extra: dict[str, Any] = {"kind": kind} if kind != "region" else {}
+        if halted:
+            extra["halted"] = True
         self._request("release_region", region=str(claim), inspected=bool(inspected), **extra)
 
     def report_failure(self, robot: str, reason: FailureReason) -> None:

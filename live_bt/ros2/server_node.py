@@ -217,11 +217,13 @@ class ServerNode:
             self.run_log.priority_waypoint(robot, self._now(), pw.region_id, pw.pose)
 
     def _op_release_region(self, robot: str, req: dict) -> None:
-        region, inspected = req.get("region"), req.get("inspected", False)
-        if not isinstance(region, str) or len(region) > 64 or not isinstance(inspected, bool):
-            raise Rejected("bad_request", "release_region needs 'region' (str) and 'inspected' (bool)")
+        region, inspected, halted = req.get("region"), req.get("inspected", False), req.get("halted", False)
+        if not isinstance(region, str) or len(region) > 64 or not isinstance(inspected, bool) \
+                or not isinstance(halted, bool):
+            raise Rejected("bad_request", "release_region needs 'region' (str), 'inspected' (bool) and an optional "
+                                          "'halted' (bool)")
         release = self.server.release_track if _kind(req) == "track" else self.server.release_region
-        release(robot, region, inspected)
+        release(robot, region, inspected, halted)
 
     def _op_report_failure(self, robot: str, req: dict) -> None:
         value: Any = req.get("reason")  # untrusted: FailureReason refuses what it does not know

@@ -93,8 +93,9 @@ class ServerPort(Protocol):
         """A region to inspect, claimed for ``robot``, with the pose to view it from; None when there is none."""
         ...
 
-    def release_region(self, robot: str, region_id: str, inspected: bool) -> None:
-        """Hand a claimed region back, inspected or not."""
+    def release_region(self, robot: str, region_id: str, inspected: bool, halted: bool = False) -> None:
+        """Hand a claimed region back, inspected or not; ``halted``: the robot's tree halted the visit (a yield,
+        a branch of higher priority), which is no failed attempt."""
         ...
 
     # -- object tracks
@@ -103,8 +104,8 @@ class ServerPort(Protocol):
         the pose to view it from; None when there is none."""
         ...
 
-    def release_track(self, robot: str, track_id: str, inspected: bool) -> None:
-        """Hand a claimed track back, looked at or not."""
+    def release_track(self, robot: str, track_id: str, inspected: bool, halted: bool = False) -> None:
+        """Hand a claimed track back, looked at or not; ``halted`` as for a region."""
         ...
 
     def track_decided(self, track_id: str) -> bool:

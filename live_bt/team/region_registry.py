@@ -195,8 +195,9 @@ class RegionRegistry:
         r.state, r.claimed_by, r.claimed_at = CLAIMED, robot, now
         return r
 
-    def release(self, region_id: str, robot: str, inspected: bool) -> TeamRegion:
-        """Return a claim: inspected -> done; otherwise open again (given up after max_attempts)."""
+    def release(self, region_id: str, robot: str, inspected: bool, halted: bool = False) -> TeamRegion:
+        """Return a claim: inspected -> done; otherwise open again, given up after max_attempts; a claim
+        ``halted`` by its holder's tree (a yield, a branch of higher priority) is open again and no attempt."""
         r = self.get(region_id)
         if r.claimed_by not in (robot, None):
             raise ValueError(f"region {region_id} is claimed by {r.claimed_by}, not {robot}")
@@ -204,7 +205,7 @@ class RegionRegistry:
         if inspected:
             r.state = INSPECTED
         elif r.state == CLAIMED:
-            r.attempts += 1
+            r.attempts += 0 if halted else 1
             r.state = NO_VIEWPOINT if r.attempts >= self.params.max_attempts else OPEN
         return r
 

@@ -296,10 +296,11 @@ class SearchServer:
             return None
         return self._offer(self.registry, "region", robot, pose, self.registry.available())
 
-    def release_region(self, robot: str, region_id: str, inspected: bool) -> None:
-        """``robot`` hands its claim on ``region_id`` back (inspected: done; otherwise open again)."""
+    def release_region(self, robot: str, region_id: str, inspected: bool, halted: bool = False) -> None:
+        """``robot`` hands its claim on ``region_id`` back (inspected: done; otherwise open again, an attempt
+        unless ``halted``)."""
         self._check_robot(robot)
-        self.registry.release(region_id, robot, inspected)
+        self.registry.release(region_id, robot, inspected, halted)
 
     def offer_track(self, robot: str, pose: Pose2D) -> PriorityWaypoint | None:
         """Nearest unconfirmed track of the goal class unseen for ``verify_after`` s, with a pose to view it
@@ -312,15 +313,16 @@ class SearchServer:
         (_robot, track_id), = self.verify.get(offer.region_id).sources
         return PriorityWaypoint(track_id, offer.pose)
 
-    def release_track(self, robot: str, track_id: str, inspected: bool) -> None:
+    def release_track(self, robot: str, track_id: str, inspected: bool, halted: bool = False) -> None:
         """``robot`` hands its claim on track ``track_id`` back (inspected: looked at). A claim that leaves the
-        track undecided, looked at or not, is one of its ``verify_claims``: it is offered again until then, as
-        the test, not the visit, is what settles a track."""
+        track undecided, looked at or not, is one of its ``verify_claims`` (a ``halted`` one is none): it is
+        offered again until then, as the test, not the visit, is what settles a track."""
         self._check_robot(robot)
         team_id = self.verify.team_id(VERIFY_SOURCE, track_id)
         if team_id is None:
             raise KeyError(f"no object track '{track_id}' to release")
-        self.verify.release(team_id, robot, inspected and self.track_decided(track_id))
+        decided = self.track_decided(track_id)
+        self.verify.release(team_id, robot, inspected and decided, halted and not decided)
 
     def track_decided(self, track_id: str) -> bool:
         """Whether the tracks' test is done with ``track_id``: confirmed, or no longer kept (deleted or dropped)."""

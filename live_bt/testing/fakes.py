@@ -133,6 +133,7 @@ class FakeServer:
     region_offers: list = field(default_factory=list)      # what offer_region hands out, in turn
     track_offers: list = field(default_factory=list)       # what offer_track hands out, in turn
     tracks_released: list[tuple[str, object, bool]] = field(default_factory=list)
+    halted: list[object] = field(default_factory=list)      # claims handed back because the tree halted the visit
     tracks_decided: set[str] = field(default_factory=set)   # what track_decided answers True for
     poses: dict[str, Pose2D] = field(default_factory=dict)  # the team's latest poses (teammate_poses)
 
@@ -149,8 +150,10 @@ class FakeServer:
     def plan_version(self, robot):
         return self.versions[robot]
 
-    def release_region(self, robot, region_id, inspected):
+    def release_region(self, robot, region_id, inspected, halted=False):
         self.released.append((robot, region_id, inspected))
+        if halted:
+            self.halted.append(region_id)
 
     def offer_region(self, robot, pose):
         return self.region_offers.pop(0) if self.region_offers else None
@@ -158,8 +161,10 @@ class FakeServer:
     def offer_track(self, robot, pose):
         return self.track_offers.pop(0) if self.track_offers else None
 
-    def release_track(self, robot, track_id, inspected):
+    def release_track(self, robot, track_id, inspected, halted=False):
         self.tracks_released.append((robot, track_id, inspected))
+        if halted:
+            self.halted.append(track_id)
 
     def track_decided(self, track_id):
         return track_id in self.tracks_decided

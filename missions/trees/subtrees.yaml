@@ -2,17 +2,15 @@
 # The subtrees the shipped trees share (search.yaml, search_realloc.yaml).
 subtrees:
   # LIVE: visit the priority waypoint of an inspection region and look from it for 1 s (five frames of the
-  # 5 Hz cameras held still), giving up after 90 s of mission time
+  # 5 Hz cameras held still), giving up after 90 s of mission time (a failed attempt; a visit halted by a yield
+  # or a branch of higher priority is none)
   Inspect:
     Sequence:
       name: Inspection
       memory: false
       children:
         - RegionAvailable
-        - Timeout:
-            duration: 90
-            child:
-              InspectRegion: {look: 1.0}
+        - InspectRegion: {look: 1.0, timeout: 90}
 
   # a second look at an unconfirmed object track (a detection the team could not yet confirm), from a viewpoint
   # the server picks and claims for this robot, held until the tracks' test decides it, at most 10 s: the
@@ -20,10 +18,7 @@ subtrees:
   # (3.75 m, the farthest a viewpoint stands): 50 frames of the 5 Hz cameras; given up after 90 s (a track
   # still undecided is offered again, up to the server's verify_claims)
   Verify:
-    Timeout:
-      duration: 90
-      child:
-        VerifyTrack: {look: 10.0}
+    VerifyTrack: {look: 10.0, timeout: 90}
 
   # what preempts coverage: an inspection region first, else an unconfirmed track
   LookAgain:

@@ -222,6 +222,33 @@ def test_timeout_halts_inspection_and_cancels_its_handle(tmp_path):
         root.tick_once()
     assert visit.status is NavStatus.CANCELLED             # halted by the timeout: cancelled, not left running
     assert server.released == [("r1", "slow", False)]      # the region goes back to the team
+    assert server.halted == ["slow"], "halted by a decorator: the node cannot tell a timeout from a yield"
+    assert robot.current.goal == Pose2D(1, 0, 0) and root.status == Status.RUNNING
+
+
+def test_an_inspection_past_its_own_timeout_fails_as_an_attempt_and_cancels_its_goal(tmp_path):
+    tree = """
+    root:
+      Preempt:
+        children:
+          - Sequence:
+              memory: false
+              children: [RegionAvailable, {InspectRegion: {look: 1.0, timeout: 2.0}}]
+          - FollowCoverage
+    """
+    root, robot, server, ctx, clock = make(tmp_path, tree)
+    root.tick_once()
+    assert ctx.waypoints.offer(PriorityWaypoint("slow", Pose2D(7, 7)), 0.0)
+    root.tick_once()
+    visit = robot.current
+    for _ in range(19):
+        clock.advance(0.1)
+        root.tick_once()
+    assert server.released == [] and visit.status is NavStatus.RUNNING   # 1.9 s of its 2 s
+    clock.advance(0.1)
+    root.tick_once()
+    assert visit.status is NavStatus.CANCELLED
+    assert server.released == [("r1", "slow", False)] and server.halted == []   # a failed attempt, not a halt
     assert robot.current.goal == Pose2D(1, 0, 0) and root.status == Status.RUNNING
 
 
@@ -259,7 +286,7 @@ def test_an_inspection_halted_while_looking_gives_the_region_back(tmp_path):
     robot.current.succeed()
     root.tick_once()
     root.stop(Status.INVALID)
-    assert server.released == [("r1", "reg-2", False)]
+    assert server.released == [("r1", "reg-2", False)] and server.halted == ["reg-2"]
 
 
 def test_replan_restarts_follow_coverage_on_new_plan(tmp_path):

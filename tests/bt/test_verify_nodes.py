@@ -78,10 +78,12 @@ def test_verify_track_halted_or_failed_gives_the_claim_back_unlooked(tmp_path):
     handle = robot.current
     root.stop(Status.INVALID)                                          # halted (preempted) mid-drive
     assert handle.status is NavStatus.CANCELLED and server.tracks_released == [("r1", "T1", False)]
+    assert server.halted == ["T1"]                                     # no failed attempt: offered again
     root.tick_once()
     robot.current.fail(FailureReason.UNREACHABLE)
     root.tick_once()
     assert root.status == Status.FAILURE and server.tracks_released[-1] == ("r1", "T2", False)
+    assert server.halted == ["T1"]                                     # unreachable: a failed attempt
 
 
 def test_inspect_remaining_takes_regions_then_tracks_until_none_remain(tmp_path):

@@ -95,6 +95,11 @@ def test_region_offer_claim_and_release(rig):
     team_region = srv.regions()[0]
     assert offer.region_id == team_region.id and team_region.claimed_by == "hsr"
     assert math.isfinite(offer.pose.x) and srv.navgrid.is_free((offer.pose.x, offer.pose.y))
+    remote.release_region("hsr", offer.region_id, False, halted=True)    # a yield: open again, no attempt
+    assert rig.pump(lambda: srv.regions()[0].state == "open")
+    assert srv.regions()[0].attempts == 0 and srv.regions()[0].claimed_by is None
+    offer = None
+    assert rig.pump(offered)
     remote.release_region("hsr", offer.region_id, True)
     assert rig.pump(lambda: srv.regions()[0].state == "inspected")
 

@@ -313,6 +313,32 @@ def test_registry_release_gives_up_after_attempts():
     assert reg.get(rid).state == NO_VIEWPOINT and reg.available() == []
 
 
+def test_a_claim_halted_by_its_holders_tree_is_open_again_and_no_attempt():
+    reg = RegionRegistry()
+    reg.merge("a1", [FakeRegion("x", 1.0, 1.0)], 0.0)
+    rid = reg.available()[0].id
+    for _ in range(5):                            # yields and preemptions, however many
+        reg.claim(rid, "a1", 0.0)
+        reg.release(rid, "a1", inspected=False, halted=True)
+    assert reg.get(rid).state == OPEN and reg.get(rid).attempts == 0
+    reg.claim(rid, "hsr", 0.0)
+    reg.release(rid, "hsr", inspected=False)
+    assert reg.get(rid).attempts == 1 and reg.get(rid).state == OPEN
+
+
+def test_a_halted_track_claim_is_offered_again_without_using_one_of_its_claims():
+    server, clock = make_server(verify_claims=1)
+    server.observe("a1", est(2, 3), [], [], _looks("a1", 2.0, 4.5, 0.0, 1, view=(2, 3)))
+    (track,) = server.object_tracks()
+    clock.advance(server.config.verify_after + 0.1)
+    for robot in ("a1", "hsr", "a1"):
+        assert server.offer_track(robot, Pose2D(2, 3, 0)) is not None
+        server.release_track(robot, track.id, False, halted=True)
+    assert server.offer_track("hsr", Pose2D(3, 3, 0)) is not None
+    server.release_track("hsr", track.id, False)          # not reached: its one claim
+    assert server.offer_track("a1", Pose2D(2, 3, 0)) is None
+
+
 def test_reallocation_from_a_drifted_pose_near_a_wall():
     """Estimates drift: a survivor believed 0.1 m from a wall (inside its inflation) is still replanned."""
     server, _ = make_server(realloc=True)
