@@ -4,7 +4,9 @@ Detections (live_bt.detection) name a class and a position estimate in the map f
 object they are. A detection joins the nearest track of its class within a Mahalanobis gate (distance over
 the combined 1-sigma of the track's mean and the detection; a detection's spread is the camera's
 ``position_std`` and the pose estimate's ``pose_std`` together), else it starts a track. A track is a static
-object under a Kalman filter, i.e. the inverse-variance weighted mean of its detections.
+object under a Kalman filter, i.e. the inverse-variance weighted mean of its detections; a detection is gated
+and weighed against the track's variance floored at the pose estimate's (``pose_std``): the drift that placed
+the track's detections is common to them, so averaging them never locates the object better than that.
 
 Whether a track is an object is a sequential probability ratio test of its log-likelihood ratio (object vs
 false alarms; Blackman & Popoli 1999, sec. 6.2). A new track starts at ln(P_D rho / lambda) (``rho`` the
@@ -223,7 +225,7 @@ class ObjectTracks:
             self._tracks[track.id] = track
             self._bound()
         else:
-            s = track.variance + var
+            s = self._spread(track) + var
             track.clutter_score += math.log(max(pd, 1e-9) / (2.0 * math.pi * s * p.false_alarm_density)) - 0.5 * m2
             if track.lookalike_score is not None:
                 track.lookalike_score += -math.log(p.lookalike_factor)
@@ -313,10 +315,16 @@ class ObjectTracks:
             d2 = (t.x - det.x) ** 2 + (t.y - det.y) ** 2
             if d2 > p.max_distance ** 2:
                 continue
-            m = d2 / (t.variance + var)
+            m = d2 / (self._spread(t) + var)
             if m <= best_m:
                 best, best_m = t, m
         return best, best_m
+
+    def _spread(self, track: ObjectTrack) -> float:
+        """A track's position variance as a new detection is weighed against it: the filter's, but never below
+        the pose estimate's ``pose_std`` squared, as a robot's drift is common to all its detections (averaging
+        them does not remove it) and a later detection comes through another pose error."""
+        return max(track.variance, self.params.pose_std ** 2)
 
     def _bound(self) -> None:
         excess = len(self._tracks) - self.params.max_tracks

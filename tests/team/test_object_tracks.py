@@ -211,3 +211,17 @@ def test_detections_shifted_by_drift_stay_one_track():
     for k in range(20):
         tracks.add(det(2.0 + 0.015 * k, 1.0, 0.2 * k, std=0.06))
     assert len(tracks) == 1 and tracks.tracks()[0].detections == 20
+
+
+def test_a_teammate_seeing_a_well_watched_object_through_its_own_drift_joins_its_track():
+    """Ten HSR frames make the mean's filter variance small, but not the HSR's pose error in it: an A1 detection
+    0.62 m off (the two robots' drifts apart) is the same object, not a second one."""
+    tracks = store()
+    for k in range(10):
+        tracks.add(det(2.0, 1.0, 0.2 * k))
+    (track,) = tracks.tracks()
+    assert track.variance < 0.005                             # the filter alone: 3 sigma would be under 0.55 m
+    tracks.add(det(2.62, 1.0, 5.0, robot="a1"))
+    assert len(tracks) == 1 and track.detections == 11 and track.robots == {"hsr", "a1"}
+    tracks.add(det(3.6, 1.0, 6.0, robot="a1"))                # 1.6 m off: another object
+    assert len(tracks) == 2
