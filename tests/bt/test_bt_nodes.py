@@ -200,16 +200,19 @@ def test_round_robin_rotates_recoveries_back_up_wait_replan(tmp_path):
     assert root.status == Status.SUCCESS and ctx.recoveries == 3
 
 
+INSPECT_OR_COVER = """
+root:
+  Preempt:
+    children:
+      - Sequence:
+          memory: false
+          children: [RegionAvailable, %s]
+      - FollowCoverage
+"""
+
+
 def test_timeout_halts_inspection_and_cancels_its_handle(tmp_path):
-    tree = """
-    root:
-      Preempt:
-        children:
-          - Sequence:
-              memory: false
-              children: [RegionAvailable, {Timeout: {duration: 2.0, child: InspectRegion}}]
-          - FollowCoverage
-    """
+    tree = INSPECT_OR_COVER % "{Timeout: {duration: 2.0, child: InspectRegion}}"
     root, robot, server, ctx, clock = make(tmp_path, tree)
     assert not ctx.waypoints.offer(PriorityWaypoint("early", Pose2D(7, 7)), 0.0)   # no global path yet: refused
     root.tick_once()
@@ -227,16 +230,7 @@ def test_timeout_halts_inspection_and_cancels_its_handle(tmp_path):
 
 
 def test_an_inspection_past_its_own_timeout_fails_as_an_attempt_and_cancels_its_goal(tmp_path):
-    tree = """
-    root:
-      Preempt:
-        children:
-          - Sequence:
-              memory: false
-              children: [RegionAvailable, {InspectRegion: {look: 1.0, timeout: 2.0}}]
-          - FollowCoverage
-    """
-    root, robot, server, ctx, clock = make(tmp_path, tree)
+    root, robot, server, ctx, clock = make(tmp_path, INSPECT_OR_COVER % "{InspectRegion: {look: 1.0, timeout: 2.0}}")
     root.tick_once()
     assert ctx.waypoints.offer(PriorityWaypoint("slow", Pose2D(7, 7)), 0.0)
     root.tick_once()
@@ -252,13 +246,7 @@ def test_an_inspection_past_its_own_timeout_fails_as_an_attempt_and_cancels_its_
     assert robot.current.goal == Pose2D(1, 0, 0) and root.status == Status.RUNNING
 
 
-LOOK = """
-root:
-  Preempt:
-    children:
-      - Sequence: {memory: false, children: [RegionAvailable, {InspectRegion: {look: 1.0}}]}
-      - FollowCoverage
-"""
+LOOK = INSPECT_OR_COVER % "{InspectRegion: {look: 1.0}}"
 
 
 def test_inspection_holds_still_for_its_look_before_releasing_the_region(tmp_path):
