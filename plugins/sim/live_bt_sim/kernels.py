@@ -157,6 +157,61 @@ def sweep_free(qx, qy, dx, dy, hard, soft):
     return s_hard, s_soft
 
 
+@nb.njit(cache=True)
+def moved_points(px, py, cy, sy, tx, ty):
+    """Points (px, py) rotated by (cy, sy) = (cos, sin) of an angle and shifted by (tx, ty)."""
+    n = px.shape[0]
+    qx, qy = np.empty(n), np.empty(n)
+    for i in range(n):
+        qx[i] = cy * px[i] - sy * py[i] + tx
+        qy[i] = sy * px[i] + cy * py[i] + ty
+    return qx, qy
+
+
+@nb.njit(cache=True)
+def with_blind_points(px, py, qx, qy, mid, half, reach):
+    """(px, py) followed by the points (qx, qy) nearer than ``reach`` whose bearing lies more than ``half``
+    from ``mid`` (outside the lidar's field of view)."""
+    two_pi = 2.0 * np.pi
+    keep = np.zeros(qx.shape[0], dtype=np.bool_)
+    m = 0
+    for i in range(qx.shape[0]):
+        ang = math.atan2(qy[i], qx[i])
+        if abs(np.remainder(ang - mid + np.pi, two_pi) - np.pi) > half and math.hypot(qx[i], qy[i]) < reach:
+            keep[i] = True
+            m += 1
+    n = px.shape[0]
+    ox, oy = np.empty(n + m), np.empty(n + m)
+    ox[:n], oy[:n] = px, py
+    k = n
+    for i in range(qx.shape[0]):
+        if keep[i]:
+            ox[k], oy[k] = qx[i], qy[i]
+            k += 1
+    return ox, oy
+
+
+@nb.njit(cache=True)
+def best_direction(qx, qy, cos_d, sin_d, ux, uy, v, hard, soft, stop_distance, look, buffer, max_vx, max_vy):
+    """The local planner's choice among directions R(delta_k) u (cos_d, sin_d of each delta, straight ahead
+    first): (vx, vy, blocked_ahead) of the best-scoring one, (0, 0) when every direction is closed."""
+    best, bx, by = 0.0, 0.0, 0.0
+    blocked = False
+    for k in range(cos_d.shape[0]):
+        c, s = cos_d[k], sin_d[k]
+        dx, dy = c * ux - s * uy, s * ux + c * uy
+        s_hard, s_soft = sweep_free(qx, qy, dx, dy, hard, soft)
+        brake = min(1.0, max(0.0, (s_hard - buffer) / stop_distance))
+        if k == 0 and brake < 1.0:
+            blocked = brake <= 0.0
+        limit = min(1.0, max_vx / max(abs(dx) * v, 1e-9), max_vy / max(abs(dy) * v, 1e-9))
+        score = brake * limit * c * (0.5 + 0.5 * min(1.0, max(0.0, s_soft / look)))
+        if score > best + 1e-9:
+            f = brake * limit
+            best, bx, by = score, dx * v * f, dy * v * f
+    return bx, by, blocked
+
+
 def circle_ranges(x: float, y: float, angles: np.ndarray, circles: np.ndarray, range_max: float,
                   ranges: np.ndarray, index: np.ndarray) -> None:
     """Python entry of ``ray_circles`` that skips the call when there are no circles."""

@@ -28,7 +28,7 @@ from live_bt.geometry import Pose2D
 from live_bt.scan import LaserScan
 
 from .config import SafetyParams
-from .kernels import scan_points, sweep_free
+from .kernels import best_direction, moved_points, scan_points, with_blind_points
 
 _BUFFER = 0.02  # m kept between the hard radius and the nearest point when fully braked
 
@@ -47,6 +47,8 @@ class LocalPlanner:
         step = math.radians(params.steer_step)
         n = int(math.floor(math.radians(params.max_steer) / step + 1e-9))
         self._deltas = [0.0] + [s * k * step for k in range(1, n + 1) for s in (1.0, -1.0)]
+        self._cos = np.array([math.cos(d) for d in self._deltas])
+        self._sin = np.array([math.sin(d) for d in self._deltas])
         self.blocked_ahead = False          # the last command found the way ahead closed
 
     def set_scan(self, scan: LaserScan, est_pose: Pose2D) -> None:
@@ -57,12 +59,9 @@ class LocalPlanner:
         px, py = scan_points(scan.ranges, scan.angle_min, scan.angle_increment, scan.range_min, self._reach)
         if self._scan_pose is not None and len(self._px):
             qx, qy = self._current_points(est_pose)
-            ang = np.arctan2(qy, qx)
             half = 0.5 * (scan.angle_max - scan.angle_min)
             mid = 0.5 * (scan.angle_max + scan.angle_min)
-            blind = np.abs(np.remainder(ang - mid + np.pi, 2 * np.pi) - np.pi) > half
-            keep = blind & (np.hypot(qx, qy) < self._reach)
-            px, py = np.concatenate([px, qx[keep]]), np.concatenate([py, qy[keep]])
+            px, py = with_blind_points(px, py, qx, qy, mid, half, self._reach)
         self._px, self._py = px, py
         self._scan, self._scan_pose = scan, est_pose
 
@@ -74,7 +73,7 @@ class LocalPlanner:
         tx, ty = c * dx + s * dy, -s * dx + c * dy
         dyaw = sp.yaw - est_pose.yaw
         cy, sy = math.cos(dyaw), math.sin(dyaw)
-        return cy * self._px - sy * self._py + tx, sy * self._px + cy * self._py + ty
+        return moved_points(self._px, self._py, cy, sy, tx, ty)
 
     def command(self, est_pose: Pose2D, vx: float, vy: float) -> tuple[float, float]:
         """The body-frame velocity to send for a wanted (vx, vy); (0, 0) when every direction is closed."""
@@ -87,20 +86,9 @@ class LocalPlanner:
         hard, soft = self.radius + p.min_gap, self.radius + p.margin
         look = p.stop_distance + self.radius
         ux, uy = vx / v, vy / v
-        best, best_cmd = 0.0, (0.0, 0.0)
-        for k, delta in enumerate(self._deltas):
-            c, s = math.cos(delta), math.sin(delta)
-            dx, dy = c * ux - s * uy, s * ux + c * uy
-            s_hard, s_soft = sweep_free(qx, qy, dx, dy, hard, soft)
-            brake = min(1.0, max(0.0, (s_hard - _BUFFER) / p.stop_distance))
-            if k == 0 and brake < 1.0:
-                self.blocked_ahead = brake <= 0.0
-            limit = min(1.0, self.max_vx / max(abs(dx) * v, 1e-9), self.max_vy / max(abs(dy) * v, 1e-9))
-            score = brake * limit * c * (0.5 + 0.5 * min(1.0, max(0.0, s_soft / look)))
-            if score > best + 1e-9:
-                f = brake * limit
-                best, best_cmd = score, (dx * v * f, dy * v * f)
-        return best_cmd
+        bx, by, self.blocked_ahead = best_direction(qx, qy, self._cos, self._sin, ux, uy, v, hard, soft,
+                                                    p.stop_distance, look, _BUFFER, self.max_vx, self.max_vy)
+        return bx, by
 
     def obstacle_points(self) -> np.ndarray:
         """Points of the latest scan within mark_radius, in the map frame as the estimate placed them then."""
