@@ -185,6 +185,18 @@ class FeatureClassifier:
         self._tree: cKDTree | None = None
         self._tree_key: tuple[int, int] = (-1, -1)
         self._last_key: tuple[Pose2D, float] | None = None
+        self._beam_key: tuple[float, float, int] | None = None
+        self._beam_trig: tuple[np.ndarray, np.ndarray, np.ndarray] = (np.zeros(0), np.zeros(0), np.zeros(0))
+
+    def _beams(self, scan: LaserScan) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The scan's beam angles in the sensor frame and their cosines and sines (kept while the sensor's
+        geometry stays the same)."""
+        key = (scan.angle_min, scan.angle_increment, len(scan.ranges))
+        if key != self._beam_key:
+            angles = scan.angles
+            self._beam_trig = (angles, np.cos(angles), np.sin(angles))
+            self._beam_key = key
+        return self._beam_trig
 
     def reset(self) -> None:
         """Forget the key-scan history (e.g. after a relocalization)."""
@@ -204,10 +216,9 @@ class FeatureClassifier:
         # a reading within _LIMIT_EPS of min or max range is a limit reading (float32 ranges round)
         valid = np.isfinite(ranges) & (ranges > lo + _LIMIT_EPS) & (ranges < hi - _LIMIT_EPS)
         beams = np.flatnonzero(valid)
-        angles = scan.angles
-        local_angles = angles[beams]
+        angles, cos_a, sin_a = self._beams(scan)
         r = ranges[beams]
-        local = np.column_stack([r * np.cos(local_angles), r * np.sin(local_angles)])
+        local = np.column_stack([r * cos_a[beams], r * sin_a[beams]])
         labels = np.full(len(beams), DF, dtype=np.uint8)
         expected = np.full((len(beams), 2), np.nan)
         used = pose
@@ -224,9 +235,9 @@ class FeatureClassifier:
                     if step < 1e-3:
                         break
             points = used.transform_points(local)
-            dist, _, _ = self._best_lines(points, beams, index, len(ranges))
-            labels[np.exp(-dist * dist / p.sigma_s) > p.ltf_threshold] = LTF
-            expected = self._expected(used, scan, beams, index, predicted)
+            _label_ltf(np.ascontiguousarray(points), beams, index, self._normal, self._offset, self.segments,
+                       self._degenerate, p.neighbour_beams, p.sigma_s, p.ltf_threshold, labels)
+            expected = self._expected(used, angles, beams, index, predicted)
         else:
             points = pose.transform_points(local)
         rest = np.flatnonzero(labels != LTF)
@@ -239,13 +250,10 @@ class FeatureClassifier:
         return result
 
     @staticmethod
-    def _expected(pose: Pose2D, scan: LaserScan, beams: np.ndarray, index: np.ndarray, predicted: np.ndarray
+    def _expected(pose: Pose2D, angles: np.ndarray, beams: np.ndarray, index: np.ndarray, predicted: np.ndarray
                   ) -> np.ndarray:
-        """Where the map says each valid beam should return, NaN where it has nothing."""
-        a = pose.yaw + scan.angles[beams]
-        out = np.column_stack([pose.x + predicted[beams] * np.cos(a), pose.y + predicted[beams] * np.sin(a)])
-        out[index[beams] < 0] = np.nan
-        return out
+        """Where the map says each valid beam (sensor-frame ``angles``) should return, NaN where it has nothing."""
+        return _expected_kernel(pose.x, pose.y, pose.yaw, angles, beams, index, predicted)
 
     def _refine(self, pose: Pose2D, start: Pose2D, local: np.ndarray, beams: np.ndarray, index: np.ndarray
                 ) -> Pose2D | None:
@@ -332,6 +340,32 @@ def _best_lines_kernel(points, beams, index, normal, offset, segs, degenerate, k
                 line[i] = sg
                 signed[i] = sd
     return best, line, signed
+
+
+@njit(cache=True)
+def _label_ltf(points, beams, index, normal, offset, segs, degenerate, k, sigma_s, threshold, labels):
+    """Label LTF (in ``labels``) the points whose best line's likelihood exp(-d^2 / sigma_s) exceeds ``threshold``."""
+    dist, _, _ = _best_lines_kernel(points, beams, index, normal, offset, segs, degenerate, k)
+    for i in range(dist.shape[0]):
+        d = dist[i]
+        if math.exp(-d * d / sigma_s) > threshold:
+            labels[i] = LTF
+
+
+@njit(cache=True)
+def _expected_kernel(x, y, yaw, angles, beams, index, predicted):
+    """(N, 2) map-frame returns of beams ``beams`` at range ``predicted`` from pose (x, y, yaw); NaN where
+    ``index`` says the beam hit nothing."""
+    out = np.empty((beams.shape[0], 2))
+    for i in range(beams.shape[0]):
+        b = beams[i]
+        if index[b] < 0:
+            out[i, 0] = out[i, 1] = np.nan
+        else:
+            a = yaw + angles[b]
+            out[i, 0] = x + predicted[b] * math.cos(a)
+            out[i, 1] = y + predicted[b] * math.sin(a)
+    return out
 
 
 @njit(cache=True)
