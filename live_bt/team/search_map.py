@@ -110,12 +110,12 @@ class SearchMap:
         if fov.kind not in ("lidar", "camera"):
             raise InputError(f"FoV kind must be 'lidar' or 'camera', got {fov.kind!r}", key="kind")
         segs = self.los_segments if segments_for_los is None else _as_segments(segments_for_los)
-        box = self._fov_box(fov)
+        xmin, ymin, xmax, ymax = fov.bounds()
+        box = self._fov_box(xmin, ymin, xmax, ymax)
         if box is None:
             return 0
         r0, r1, c0, c1 = box
         ox, oy = float(fov.origin[0]), float(fov.origin[1])
-        xmin, ymin, xmax, ymax = fov.bounds()
         vis = _visibility(segs, ox, oy, xmin, ymin, xmax, ymax, fov.max_range)
         if hits is not None and len(hits):
             _block_at_hits(np.ascontiguousarray(np.asarray(hits, dtype=np.float64).reshape(-1, 2)), ox, oy,
@@ -135,11 +135,14 @@ class SearchMap:
         self.updates += 1
         return int(n)
 
-    def _fov_box(self, fov: FoV) -> tuple[int, int, int, int] | None:
-        xmin, ymin, xmax, ymax = fov.bounds()
-        (rlo, rhi), (clo, chi) = self.frame.world_to_cell(np.array([[xmin, ymin], [xmax, ymax]], dtype=float))
-        c0, c1 = max(0, int(clo)), min(self.shape[1], int(chi) + 1)
-        r0, r1 = max(0, int(rlo)), min(self.shape[0], int(rhi) + 1)
+    def _fov_box(self, xmin: float, ymin: float, xmax: float, ymax: float) -> tuple[int, int, int, int] | None:
+        """Rows r0:r1 and columns c0:c1 of the cells the bounding box touches, None when it misses the grid
+        (the cells of its corners as GridFrame.world_to_cell finds them, for a grid without yaw)."""
+        (gx, gy), res = self.origin, self.resolution
+        clo, chi = math.floor((xmin - gx) / res), math.floor((xmax - gx) / res)
+        rlo, rhi = math.floor((ymin - gy) / res), math.floor((ymax - gy) / res)
+        c0, c1 = max(0, clo), min(self.shape[1], chi + 1)
+        r0, r1 = max(0, rlo), min(self.shape[0], rhi + 1)
         if r0 >= r1 or c0 >= c1:
             return None
         return r0, r1, c0, c1
