@@ -4,7 +4,8 @@ Per classified scan: (1) pool the STFs within ``max_range`` of the sensor (farth
 heading drift, and will be seen again closer) on a grid of ``pool_radius`` (one point per cell, with its
 count), leaving out those on a teammate's body (``teammate_radius`` around the other robots' positions);
 (2) the paper's drift filter: drop pooled STFs within ``ltf_distance`` of an LTF *point*, the LTFs of this
-scan and of the ``ltf_scans`` - 1 scans before it (a cKDTree over them). A pose error turns wall points
+scan and of the ``ltf_scans`` - 1 scans before it (closer than ``ltf_distance``, as a KD-tree query bounded by
+it finds them). A pose error turns wall points
 into STFs next to the wall's LTFs (of this scan, or of a recent one when this one lost the whole wall),
 while an unmapped object's points lie next to LTFs only where it touches a wall; ``use_expected`` also
 counts the scan's expected map returns (ray cast) as LTFs, which measures to whole map lines instead and
@@ -28,7 +29,6 @@ from typing import Any
 
 import numpy as np
 from numba import njit
-from scipy.spatial import cKDTree
 
 from ..dataclass_mapping import dataclass_from_mapping
 from ..errors import InputError
@@ -146,6 +146,20 @@ def _any_within(queries: np.ndarray, points: np.ndarray, radius: float) -> np.nd
     return out
 
 
+@njit(cache=True)
+def _mark_within(queries: np.ndarray, points: np.ndarray, r2: float, out: np.ndarray) -> None:
+    """Set ``out[i]`` for each query not yet marked that has a point at squared distance below ``r2``."""
+    for i in range(queries.shape[0]):
+        if out[i]:
+            continue
+        qx, qy = queries[i, 0], queries[i, 1]
+        for j in range(points.shape[0]):
+            dx, dy = qx - points[j, 0], qy - points[j, 1]
+            if dx * dx + dy * dy < r2:
+                out[i] = True
+                break
+
+
 class RegionBuckets:
     """Region ids by the grid cell (side ``cell`` m) their position falls in: the candidates within ``cell``
     of a point are those of its cell and the eight around it, in order of creation."""
@@ -207,8 +221,8 @@ class RegionTracker:
         self._next = 0
         self._alias: dict[str, str] = {}             # source region id -> our region id
         self._source_support: dict[str, int] = {}    # latest support reported by each source region
-        # LTF points per scan, each with its KD-tree once a query needed it
-        self._recent_ltf: deque[list] = deque(maxlen=self.params.ltf_scans)
+        # LTF points (K, 2) of each recent scan
+        self._recent_ltf: deque[np.ndarray] = deque(maxlen=self.params.ltf_scans)
         # slightly wider than the association radius, so rounding never hides a region in a farther cell
         self._buckets = RegionBuckets(self.params.association_radius * 1.001)
 
@@ -277,7 +291,7 @@ class RegionTracker:
         expected = getattr(classification, "expected", None)
         if p.use_expected and expected is not None:
             ltf = np.vstack([ltf, expected[np.isfinite(expected[:, 0])]])
-        self._recent_ltf.append([ltf, None])
+        self._recent_ltf.append(np.ascontiguousarray(ltf, dtype=np.float64))
         if len(pooled) and p.ltf_distance > 0:
             near = self.near_ltf(pooled)
             pooled, counts = pooled[~near], counts[~near]
@@ -293,19 +307,17 @@ class RegionTracker:
     def near_ltf(self, xy: np.ndarray) -> np.ndarray:
         """Whether each (N, 2) point lies within ``ltf_distance`` of an LTF point of the recent scans.
 
-        One KD-tree per scan, built the first time a query needs it and kept while the scan is recent."""
+        Within means a squared distance below ltf_distance^2, the test of a cKDTree query bounded by
+        ltf_distance (whose sqrt then never exceeds it), by brute force: a few pooled points against a few
+        thousand LTFs."""
         out = np.zeros(len(xy), dtype=bool)
         if not len(xy):
             return out
-        q = np.asarray(xy, dtype=np.float64)
+        q = np.ascontiguousarray(np.asarray(xy, dtype=np.float64))
         r = self.params.ltf_distance
-        for entry in self._recent_ltf:
-            if not len(entry[0]):
-                continue
-            if entry[1] is None:
-                entry[1] = cKDTree(entry[0])
-            d, _ = entry[1].query(q, k=1, distance_upper_bound=r)
-            out |= d <= r
+        for ltf in self._recent_ltf:
+            if len(ltf):
+                _mark_within(q, ltf, r * r, out)
         return out
 
     def prune(self) -> list[str]:
