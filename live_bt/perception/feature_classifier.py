@@ -5,7 +5,7 @@ cast from the same pose; the segment a beam hits is the map line l_j that beam c
 
     LTF  if exp(-dist(T_i p, l_j)^2 / Sigma_s) > ltf_threshold                      (eq. 2)
     STF  else if exp(-||T_i p - T_k p'||^2 / Sigma_s) > stf_threshold,                (eq. 3)
-         p' the nearest non-LTF point of the last K key scans (cKDTree)              (eq. 4)
+         p' the nearest non-LTF point of the last K key scans (a grid of cells)     (eq. 4)
     DF   otherwise.
 
 Key scans are the scans kept as history: one every ``keyframe_interval`` seconds or after the sensor
@@ -28,7 +28,6 @@ from typing import Any
 
 import numpy as np
 from numba import njit
-from scipy.spatial import cKDTree
 
 from ..dataclass_mapping import dataclass_from_mapping
 from ..errors import InputError
@@ -182,7 +181,7 @@ class FeatureClassifier:
         self._offset = np.einsum("ij,ij->i", self._normal, self.segments[:, :2])
         self._history: deque[tuple[int, float, np.ndarray]] = deque(maxlen=self.params.history)
         self._seq = 0
-        self._tree: cKDTree | None = None
+        self._tree: _PointGrid | None = None
         self._tree_key: tuple[int, int] = (-1, -1)
         self._last_key: tuple[Pose2D, float] | None = None
         self._beam_key: tuple[float, float, int] | None = None
@@ -241,10 +240,10 @@ class FeatureClassifier:
         else:
             points = pose.transform_points(local)
         rest = np.flatnonzero(labels != LTF)
-        tree = self._match_tree(float(scan.stamp))
-        if len(rest) and tree is not None:
-            nearest, _ = tree.query(points[rest], k=1)
-            labels[rest[np.exp(-nearest * nearest / p.sigma_s) > p.stf_threshold]] = STF
+        grid = self._match_tree(float(scan.stamp))
+        if len(rest) and grid is not None:
+            _label_stf(np.ascontiguousarray(points), rest, grid.origin, grid.cell, grid.shape, grid.start,
+                       grid.points, p.sigma_s, p.stf_threshold, labels)
         result = Classification(points, labels, beams, used, float(scan.stamp), expected, pose)
         self._remember(result)
         return result
@@ -293,13 +292,13 @@ class FeatureClassifier:
         return _best_lines_kernel(np.ascontiguousarray(points), beams.astype(np.int64), index, self._normal,
                                   self._offset, self.segments, self._degenerate, self.params.neighbour_beams)
 
-    def _match_tree(self, now: float) -> cKDTree | None:
-        """KD-tree over the non-LTF points of the key scans at least ``min_match_age`` old (eq. 4's p')."""
+    def _match_tree(self, now: float) -> _PointGrid | None:
+        """Grid over the non-LTF points of the key scans at least ``min_match_age`` old (eq. 4's p')."""
         old = [(seq, pts) for seq, stamp, pts in self._history if now - stamp >= self.params.min_match_age]
         key = (old[0][0], old[-1][0]) if old else (-1, -1)
         if key != self._tree_key:
             pts = np.concatenate([pts for _, pts in old]) if old else np.zeros((0, 2))
-            self._tree = cKDTree(pts) if len(pts) else None
+            self._tree = _PointGrid(pts, 3.0 * self.params.stf_max_distance) if len(pts) else None
             self._tree_key = key
         return self._tree
 
@@ -316,6 +315,21 @@ class FeatureClassifier:
         self._last_key = (result.pose, result.stamp)
         self._seq += 1
         self._history.append((self._seq, result.stamp, result.points[result.labels != LTF]))
+
+
+class _PointGrid:
+    """Points (M, 2) bucketed in square cells of side at least ``cell`` (CSR: ``start`` per cell, ``points``
+    sorted by cell), for nearest-point queries that only need the 3 x 3 cells around a query."""
+
+    def __init__(self, pts: np.ndarray, cell: float):
+        pts = np.ascontiguousarray(pts, dtype=np.float64)
+        lo = pts.min(axis=0)
+        extent = float((pts.max(axis=0) - lo).max())
+        cell = max(cell, extent / 512.0, 1e-6)
+        self.origin = np.ascontiguousarray(lo)
+        self.cell = cell
+        self.shape = np.array([int(extent / cell) + 1, int(extent / cell) + 1], dtype=np.int64)
+        self.start, self.points = _bucket_points(pts, self.origin, cell, self.shape)
 
 
 # ----------------------------------------------------------------------------- compiled kernels
@@ -350,6 +364,58 @@ def _label_ltf(points, beams, index, normal, offset, segs, degenerate, k, sigma_
         d = dist[i]
         if math.exp(-d * d / sigma_s) > threshold:
             labels[i] = LTF
+
+
+@njit(cache=True)
+def _bucket_points(pts, origin, cell, shape):
+    """CSR cell starts (nx * ny + 1) and the points sorted by cell (counting sort, column-major cells)."""
+    nx, ny = shape[0], shape[1]
+    m = pts.shape[0]
+    cells = np.empty(m, dtype=np.int64)
+    start = np.zeros(nx * ny + 1, dtype=np.int64)
+    for i in range(m):
+        cx = min(nx - 1, max(0, int(math.floor((pts[i, 0] - origin[0]) / cell))))
+        cy = min(ny - 1, max(0, int(math.floor((pts[i, 1] - origin[1]) / cell))))
+        cells[i] = cx * ny + cy
+        start[cells[i] + 1] += 1
+    for c in range(nx * ny):
+        start[c + 1] += start[c]
+    fill = start[:-1].copy()
+    out = np.empty((m, 2))
+    for i in range(m):
+        k = fill[cells[i]]
+        out[k, 0], out[k, 1] = pts[i, 0], pts[i, 1]
+        fill[cells[i]] = k + 1
+    return start, out
+
+
+@njit(cache=True)
+def _label_stf(points, rest, origin, cell, shape, start, grid_points, sigma_s, threshold, labels):
+    """Label STF the points ``rest`` whose nearest grid point p' gives exp(-|p - p'|^2 / sigma_s) > ``threshold``.
+
+    The nearest is sought in the 3 x 3 cells around the point; one outside lies at least a cell away, so a
+    nearest found closer than that is the true one (the same squared distance dx^2 + dy^2 and its sqrt that a
+    KD-tree query returns), and without one the point is no STF (the cell is 3 STF distances)."""
+    nx, ny = shape[0], shape[1]
+    limit = cell * cell * (1.0 - 1e-6)
+    for k in range(rest.shape[0]):
+        i = rest[k]
+        qx, qy = points[i, 0], points[i, 1]
+        cx = int(math.floor((qx - origin[0]) / cell))
+        cy = int(math.floor((qy - origin[1]) / cell))
+        best = np.inf
+        for a in range(max(0, cx - 1), min(nx, cx + 2)):
+            for b in range(max(0, cy - 1), min(ny, cy + 2)):
+                c = a * ny + b
+                for j in range(start[c], start[c + 1]):
+                    dx, dy = qx - grid_points[j, 0], qy - grid_points[j, 1]
+                    d2 = dx * dx + dy * dy
+                    if d2 < best:
+                        best = d2
+        if best < limit:
+            nearest = math.sqrt(best)
+            if math.exp(-nearest * nearest / sigma_s) > threshold:
+                labels[i] = STF
 
 
 @njit(cache=True)
