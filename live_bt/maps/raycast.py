@@ -364,8 +364,16 @@ def _check_ranges(range_min: float, range_max: float) -> tuple[float, float]:
     return rmin, rmax
 
 
+@njit(cache=True)
+def _all_finite(values):
+    for v in values:
+        if not math.isfinite(v):
+            return False
+    return True
+
+
 def _check_finite(what: str, values: np.ndarray) -> None:
-    if not np.isfinite(values).all():
+    if not _all_finite(values.ravel()):
         raise ValueError(f"ray casting needs finite {what}, got {values[~np.isfinite(values)][:3]}")
 
 
