@@ -5,7 +5,7 @@ cast from the same pose; the segment a beam hits is the map line l_j that beam c
 
     LTF  if exp(-dist(T_i p, l_j)^2 / Sigma_s) > ltf_threshold                      (eq. 2)
     STF  else if exp(-||T_i p - T_k p'||^2 / Sigma_s) > stf_threshold,                (eq. 3)
-         p' the nearest non-LTF point of the last K key scans (cKDTree)              (eq. 4)
+         p' the nearest non-LTF point of the last K key scans (a grid of cells)     (eq. 4)
     DF   otherwise.
 
 Key scans are the scans kept as history: one every ``keyframe_interval`` seconds or after the sensor
@@ -28,7 +28,6 @@ from typing import Any
 
 import numpy as np
 from numba import njit
-from scipy.spatial import cKDTree
 
 from ..dataclass_mapping import dataclass_from_mapping
 from ..errors import InputError
@@ -182,9 +181,21 @@ class FeatureClassifier:
         self._offset = np.einsum("ij,ij->i", self._normal, self.segments[:, :2])
         self._history: deque[tuple[int, float, np.ndarray]] = deque(maxlen=self.params.history)
         self._seq = 0
-        self._tree: cKDTree | None = None
+        self._tree: _PointGrid | None = None
         self._tree_key: tuple[int, int] = (-1, -1)
         self._last_key: tuple[Pose2D, float] | None = None
+        self._beam_key: tuple[float, float, int] | None = None
+        self._beam_trig: tuple[np.ndarray, np.ndarray, np.ndarray] = (np.zeros(0), np.zeros(0), np.zeros(0))
+
+    def _beams(self, scan: LaserScan) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The scan's beam angles in the sensor frame and their cosines and sines (kept while the sensor's
+        geometry stays the same)."""
+        key = (scan.angle_min, scan.angle_increment, len(scan.ranges))
+        if key != self._beam_key:
+            angles = scan.angles
+            self._beam_trig = (angles, np.cos(angles), np.sin(angles))
+            self._beam_key = key
+        return self._beam_trig
 
     def reset(self) -> None:
         """Forget the key-scan history (e.g. after a relocalization)."""
@@ -204,10 +215,9 @@ class FeatureClassifier:
         # a reading within _LIMIT_EPS of min or max range is a limit reading (float32 ranges round)
         valid = np.isfinite(ranges) & (ranges > lo + _LIMIT_EPS) & (ranges < hi - _LIMIT_EPS)
         beams = np.flatnonzero(valid)
-        angles = scan.angles
-        local_angles = angles[beams]
+        angles, cos_a, sin_a = self._beams(scan)
         r = ranges[beams]
-        local = np.column_stack([r * np.cos(local_angles), r * np.sin(local_angles)])
+        local = np.column_stack([r * cos_a[beams], r * sin_a[beams]])
         labels = np.full(len(beams), DF, dtype=np.uint8)
         expected = np.full((len(beams), 2), np.nan)
         used = pose
@@ -224,28 +234,25 @@ class FeatureClassifier:
                     if step < 1e-3:
                         break
             points = used.transform_points(local)
-            dist, _, _ = self._best_lines(points, beams, index, len(ranges))
-            labels[np.exp(-dist * dist / p.sigma_s) > p.ltf_threshold] = LTF
-            expected = self._expected(used, scan, beams, index, predicted)
+            _label_ltf(np.ascontiguousarray(points), beams, index, self._normal, self._offset, self.segments,
+                       self._degenerate, p.neighbour_beams, p.sigma_s, p.ltf_threshold, labels)
+            expected = self._expected(used, angles, beams, index, predicted)
         else:
             points = pose.transform_points(local)
         rest = np.flatnonzero(labels != LTF)
-        tree = self._match_tree(float(scan.stamp))
-        if len(rest) and tree is not None:
-            nearest, _ = tree.query(points[rest], k=1)
-            labels[rest[np.exp(-nearest * nearest / p.sigma_s) > p.stf_threshold]] = STF
+        grid = self._match_tree(float(scan.stamp))
+        if len(rest) and grid is not None:
+            _label_stf(np.ascontiguousarray(points), rest, grid.origin, grid.cell, grid.shape, grid.start,
+                       grid.points, p.sigma_s, p.stf_threshold, labels)
         result = Classification(points, labels, beams, used, float(scan.stamp), expected, pose)
         self._remember(result)
         return result
 
     @staticmethod
-    def _expected(pose: Pose2D, scan: LaserScan, beams: np.ndarray, index: np.ndarray, predicted: np.ndarray
+    def _expected(pose: Pose2D, angles: np.ndarray, beams: np.ndarray, index: np.ndarray, predicted: np.ndarray
                   ) -> np.ndarray:
-        """Where the map says each valid beam should return, NaN where it has nothing."""
-        a = pose.yaw + scan.angles[beams]
-        out = np.column_stack([pose.x + predicted[beams] * np.cos(a), pose.y + predicted[beams] * np.sin(a)])
-        out[index[beams] < 0] = np.nan
-        return out
+        """Where the map says each valid beam (sensor-frame ``angles``) should return, NaN where it has nothing."""
+        return _expected_kernel(pose.x, pose.y, pose.yaw, angles, beams, index, predicted)
 
     def _refine(self, pose: Pose2D, start: Pose2D, local: np.ndarray, beams: np.ndarray, index: np.ndarray
                 ) -> Pose2D | None:
@@ -285,13 +292,13 @@ class FeatureClassifier:
         return _best_lines_kernel(np.ascontiguousarray(points), beams.astype(np.int64), index, self._normal,
                                   self._offset, self.segments, self._degenerate, self.params.neighbour_beams)
 
-    def _match_tree(self, now: float) -> cKDTree | None:
-        """KD-tree over the non-LTF points of the key scans at least ``min_match_age`` old (eq. 4's p')."""
+    def _match_tree(self, now: float) -> _PointGrid | None:
+        """Grid over the non-LTF points of the key scans at least ``min_match_age`` old (eq. 4's p')."""
         old = [(seq, pts) for seq, stamp, pts in self._history if now - stamp >= self.params.min_match_age]
         key = (old[0][0], old[-1][0]) if old else (-1, -1)
         if key != self._tree_key:
             pts = np.concatenate([pts for _, pts in old]) if old else np.zeros((0, 2))
-            self._tree = cKDTree(pts) if len(pts) else None
+            self._tree = _PointGrid(pts, 3.0 * self.params.stf_max_distance) if len(pts) else None
             self._tree_key = key
         return self._tree
 
@@ -308,6 +315,21 @@ class FeatureClassifier:
         self._last_key = (result.pose, result.stamp)
         self._seq += 1
         self._history.append((self._seq, result.stamp, result.points[result.labels != LTF]))
+
+
+class _PointGrid:
+    """Points (M, 2) bucketed in square cells of side at least ``cell`` (CSR: ``start`` per cell, ``points``
+    sorted by cell), for nearest-point queries that only need the 3 x 3 cells around a query."""
+
+    def __init__(self, pts: np.ndarray, cell: float):
+        pts = np.ascontiguousarray(pts, dtype=np.float64)
+        lo = pts.min(axis=0)
+        extent = float((pts.max(axis=0) - lo).max())
+        cell = max(cell, extent / 512.0, 1e-6)
+        self.origin = np.ascontiguousarray(lo)
+        self.cell = cell
+        self.shape = np.array([int(extent / cell) + 1, int(extent / cell) + 1], dtype=np.int64)
+        self.start, self.points = _bucket_points(pts, self.origin, cell, self.shape)
 
 
 # ----------------------------------------------------------------------------- compiled kernels
@@ -332,6 +354,84 @@ def _best_lines_kernel(points, beams, index, normal, offset, segs, degenerate, k
                 line[i] = sg
                 signed[i] = sd
     return best, line, signed
+
+
+@njit(cache=True)
+def _label_ltf(points, beams, index, normal, offset, segs, degenerate, k, sigma_s, threshold, labels):
+    """Label LTF (in ``labels``) the points whose best line's likelihood exp(-d^2 / sigma_s) exceeds ``threshold``."""
+    dist, _, _ = _best_lines_kernel(points, beams, index, normal, offset, segs, degenerate, k)
+    for i in range(dist.shape[0]):
+        d = dist[i]
+        if math.exp(-d * d / sigma_s) > threshold:
+            labels[i] = LTF
+
+
+@njit(cache=True)
+def _bucket_points(pts, origin, cell, shape):
+    """CSR cell starts (nx * ny + 1) and the points sorted by cell (counting sort, column-major cells)."""
+    nx, ny = shape[0], shape[1]
+    m = pts.shape[0]
+    cells = np.empty(m, dtype=np.int64)
+    start = np.zeros(nx * ny + 1, dtype=np.int64)
+    for i in range(m):
+        cx = min(nx - 1, max(0, int(math.floor((pts[i, 0] - origin[0]) / cell))))
+        cy = min(ny - 1, max(0, int(math.floor((pts[i, 1] - origin[1]) / cell))))
+        cells[i] = cx * ny + cy
+        start[cells[i] + 1] += 1
+    for c in range(nx * ny):
+        start[c + 1] += start[c]
+    fill = start[:-1].copy()
+    out = np.empty((m, 2))
+    for i in range(m):
+        k = fill[cells[i]]
+        out[k, 0], out[k, 1] = pts[i, 0], pts[i, 1]
+        fill[cells[i]] = k + 1
+    return start, out
+
+
+@njit(cache=True)
+def _label_stf(points, rest, origin, cell, shape, start, grid_points, sigma_s, threshold, labels):
+    """Label STF the points ``rest`` whose nearest grid point p' gives exp(-|p - p'|^2 / sigma_s) > ``threshold``.
+
+    The nearest is sought in the 3 x 3 cells around the point; one outside lies at least a cell away, so a
+    nearest found closer than that is the true one (the same squared distance dx^2 + dy^2 and its sqrt that a
+    KD-tree query returns), and without one the point is no STF (the cell is 3 STF distances)."""
+    nx, ny = shape[0], shape[1]
+    limit = cell * cell * (1.0 - 1e-6)
+    for k in range(rest.shape[0]):
+        i = rest[k]
+        qx, qy = points[i, 0], points[i, 1]
+        cx = int(math.floor((qx - origin[0]) / cell))
+        cy = int(math.floor((qy - origin[1]) / cell))
+        best = np.inf
+        for a in range(max(0, cx - 1), min(nx, cx + 2)):
+            for b in range(max(0, cy - 1), min(ny, cy + 2)):
+                c = a * ny + b
+                for j in range(start[c], start[c + 1]):
+                    dx, dy = qx - grid_points[j, 0], qy - grid_points[j, 1]
+                    d2 = dx * dx + dy * dy
+                    if d2 < best:
+                        best = d2
+        if best < limit:
+            nearest = math.sqrt(best)
+            if math.exp(-nearest * nearest / sigma_s) > threshold:
+                labels[i] = STF
+
+
+@njit(cache=True)
+def _expected_kernel(x, y, yaw, angles, beams, index, predicted):
+    """(N, 2) map-frame returns of beams ``beams`` at range ``predicted`` from pose (x, y, yaw); NaN where
+    ``index`` says the beam hit nothing."""
+    out = np.empty((beams.shape[0], 2))
+    for i in range(beams.shape[0]):
+        b = beams[i]
+        if index[b] < 0:
+            out[i, 0] = out[i, 1] = np.nan
+        else:
+            a = yaw + angles[b]
+            out[i, 0] = x + predicted[b] * math.cos(a)
+            out[i, 1] = y + predicted[b] * math.sin(a)
+    return out
 
 
 @njit(cache=True)
