@@ -132,30 +132,17 @@ def pool_points(points: np.ndarray, radius: float) -> tuple[np.ndarray, np.ndarr
 
 
 @njit(cache=True)
-def _any_within(queries: np.ndarray, points: np.ndarray, radius: float) -> np.ndarray:
-    """Whether each query point has some point within ``radius`` (brute force with early exit)."""
-    out = np.zeros(queries.shape[0], dtype=np.bool_)
-    r2 = radius * radius
-    for i in range(queries.shape[0]):
-        qx, qy = queries[i, 0], queries[i, 1]
-        for j in range(points.shape[0]):
-            dx, dy = points[j, 0] - qx, points[j, 1] - qy
-            if dx * dx + dy * dy <= r2:
-                out[i] = True
-                break
-    return out
-
-
-@njit(cache=True)
-def _mark_within(queries: np.ndarray, points: np.ndarray, r2: float, out: np.ndarray) -> None:
-    """Set ``out[i]`` for each query not yet marked that has a point at squared distance below ``r2``."""
+def _mark_within(queries: np.ndarray, points: np.ndarray, r2: float, inclusive: bool, out: np.ndarray) -> None:
+    """Set ``out[i]`` for each query not yet marked that has a point at squared distance below ``r2`` (or equal
+    to it, ``inclusive``); brute force with early exit."""
     for i in range(queries.shape[0]):
         if out[i]:
             continue
         qx, qy = queries[i, 0], queries[i, 1]
         for j in range(points.shape[0]):
             dx, dy = qx - points[j, 0], qy - points[j, 1]
-            if dx * dx + dy * dy < r2:
+            d2 = dx * dx + dy * dy
+            if d2 < r2 or (inclusive and d2 == r2):
                 out[i] = True
                 break
 
@@ -285,7 +272,9 @@ class RegionTracker:
             stf = stf[np.hypot(stf[:, 0] - pose.x, stf[:, 1] - pose.y) <= p.max_range]
         if len(stf) and teammates is not None and len(teammates) and p.teammate_radius > 0:
             mates = np.ascontiguousarray(np.asarray(teammates, dtype=np.float64).reshape(-1, 2))
-            stf = stf[~_any_within(np.ascontiguousarray(stf), mates, p.teammate_radius)]
+            on_mate = np.zeros(len(stf), dtype=np.bool_)
+            _mark_within(np.ascontiguousarray(stf), mates, p.teammate_radius * p.teammate_radius, True, on_mate)
+            stf = stf[~on_mate]
         pooled, counts = pool_points(stf, p.pool_radius)
         ltf = classification.of(LTF)
         expected = getattr(classification, "expected", None)
@@ -317,7 +306,7 @@ class RegionTracker:
         r = self.params.ltf_distance
         for ltf in self._recent_ltf:
             if len(ltf):
-                _mark_within(q, ltf, r * r, out)
+                _mark_within(q, ltf, r * r, False, out)
         return out
 
     def prune(self) -> list[str]:

@@ -205,7 +205,8 @@ class RegionRegistry:
         if inspected:
             r.state = INSPECTED
         elif r.state == CLAIMED:
-            r.attempts += 0 if halted else 1
+            if not halted:
+                r.attempts += 1
             r.state = NO_VIEWPOINT if r.attempts >= self.params.max_attempts else OPEN
         return r
 
